@@ -1,0 +1,5 @@
+"""``python -m hullcad``: the command line."""
+
+from hullcad.cli import main
+
+main()

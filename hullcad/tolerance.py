@@ -1,0 +1,37 @@
+"""Units and tolerances in one place, passed along the pipeline, never module globals."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+Unit = Literal["M", "MM"]
+
+MM_PER_UNIT: dict[str, float] = {"M": 1000.0, "MM": 1.0}
+
+#: Default point-matching distance, as a fraction of the bounding-box diagonal.
+DEFAULT_RELATIVE_TOLERANCE = 1e-6
+
+
+@dataclass(frozen=True)
+class Tolerances:
+    """The distances every stage compares against, in model units unless named ``_mm``."""
+
+    units: Unit = "M"
+    point: float = 1e-6
+    #: shared sides must coincide within this (strict gate of the checker)
+    gap_mm: float = 1e-4
+    #: tangent-plane angle allowed across smooth shared sides
+    g1_deg: float = 0.5
+
+    @property
+    def mm_per_unit(self) -> float:
+        return MM_PER_UNIT[self.units]
+
+    def to_mm(self, value: float) -> float:
+        """A length in model units, in millimetres."""
+        return value * self.mm_per_unit
+
+    def from_mm(self, value_mm: float) -> float:
+        """A length in millimetres, in model units."""
+        return value_mm / self.mm_per_unit
