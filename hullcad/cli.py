@@ -60,8 +60,11 @@ def _table(title: str, rows: dict[str, Any]) -> None:
 
 
 @app.command()
-def faces(network: NetworkArg, json_out: Annotated[bool, typer.Option("--json")] = False,
-          find_intersections: FindOpt = False) -> None:
+def faces(
+    network: NetworkArg,
+    json_out: Annotated[bool, typer.Option("--json")] = False,
+    find_intersections: FindOpt = False,
+) -> None:
     """Polycurves, nodes, edges, faces, removable edges and faces by side count."""
     summary = faces_summary(faces_of(load(network, find_intersections)))
     if json_out:
@@ -81,6 +84,53 @@ def plot(
 
     found = faces_of(load(network, find_intersections))
     plot_layout(found, None, output, title=f"{network.name}: {len(found)} faces")
+
+
+@app.command("partition")
+def partition_cmd(
+    network: NetworkArg,
+    method: Annotated[str, typer.Option(help="split, recursive, ga, joint or exact")] = "exact",
+    max_combs: Annotated[int, typer.Option(help="recursive: depth of combinations")] = 3,
+    seed: Annotated[int | None, typer.Option(help="face order / GA seed")] = None,
+    time_limit: Annotated[float, typer.Option(help="exact: seconds")] = 30.0,
+    triangles: Annotated[str, typer.Option(help="split or degenerate")] = "split",
+    json_out: Annotated[bool, typer.Option("--json")] = False,
+    plot_path: Annotated[Path | None, typer.Option("--plot", help="PNG of the regions")] = None,
+    find_intersections: FindOpt = False,
+) -> None:
+    """Partition the faces into four-sided regions and count the patches."""
+    from hullcad.partition import METHODS, partition
+
+    if method not in METHODS:
+        raise typer.BadParameter(
+            f"{method!r} is not one of {', '.join(METHODS)}", param_hint="--method"
+        )
+    if triangles not in ("split", "degenerate"):
+        raise typer.BadParameter(f"{triangles!r}: split or degenerate", param_hint="--triangles")
+    found = faces_of(load(network, find_intersections))
+    result = partition(
+        found,
+        method,
+        max_combs=max_combs,
+        seed=seed,  # type: ignore[arg-type]
+        time_limit=time_limit,
+        triangles=triangles,
+    )  # type: ignore[arg-type]
+    if plot_path is not None:
+        from hullcad.plot import plot_layout
+
+        plot_layout(
+            found,
+            [sorted(r.faces) for r in result.regions],
+            plot_path,
+            title=f"{network.name}: {method}, {len(result.regions)} regions, "
+            f"{result.patches} patches",
+            outlines=[r.loop for r in result.regions],
+        )
+    if json_out:
+        _print_json(result.summary())
+    else:
+        _table(f"{network} ({method})", result.summary())
 
 
 def run_demo(out: Path) -> dict[str, Any]:

@@ -61,8 +61,10 @@ def plot_layout(
         ax2.fill(body[:, 1], body[:, 2], color=colour.get(f.id, "0.8"), alpha=0.35, lw=0)
     thin = [e.points for e in g.edges if not e.chine]
     bold = [e.points for e in g.edges if e.chine]
-    for lines, style in ((thin, {"colors": "0.25", "linewidths": 0.4}),
-                         (bold, {"colors": "blue", "linewidths": 2.0})):
+    for lines, style in (
+        (thin, {"colors": "0.25", "linewidths": 0.4}),
+        (bold, {"colors": "blue", "linewidths": 2.0}),
+    ):
         if lines:
             ax3.add_collection3d(Line3DCollection(lines, **style))
     for loop in outlines:

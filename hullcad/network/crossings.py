@@ -25,9 +25,7 @@ def closest_on_polyline(point: np.ndarray, polyline: np.ndarray) -> tuple[float,
     return float(dist[k]), k, float(t[k])
 
 
-def resolve_crossings(
-    curves: list[Polycurve], tolerance: float, source: str
-) -> list[Polycurve]:
+def resolve_crossings(curves: list[Polycurve], tolerance: float, source: str) -> list[Polycurve]:
     """Every crossing tagged on both curves at points within ``tolerance`` of each other."""
     by_name = {c.name: c for c in curves}
     extra_tags: dict[str, dict[int, set[str]]] = defaultdict(lambda: defaultdict(set))
@@ -48,15 +46,28 @@ def resolve_crossings(
                         f"crossing with {other_name}: {other_name} passes {dist:.6g} from this "
                         f"point, more than TOLERANCE {tolerance:g}",
                         source=source,
-                        line=curve.point_lines[i],
+                        line=curve.point_lines[i] or None,
                         curve=curve.name,
                     )
+                a, b = other.points[seg], other.points[seg + 1]
+                foot = a + t * (b - a)
                 ends = np.linalg.norm(other.points[seg : seg + 2] - p, axis=1)
                 if ends.min() <= tolerance:
                     extra_tags[other_name][seg + int(np.argmin(ends))].add(curve.name)
-                else:
-                    a, b = other.points[seg], other.points[seg + 1]
-                    inserts[other_name].append((seg, t, a + t * (b - a), curve.name))
+                    continue
+                # Inserting a foot within tolerance of a vertex would make a repeated point,
+                # one the reader rejects when the file is read back: ask for the tag instead.
+                near = np.linalg.norm(other.points[seg : seg + 2] - foot, axis=1)
+                if near.min() <= tolerance:
+                    raise NetworkError(
+                        f"crossing with {other_name}: the point inserted into {other_name} "
+                        f"would repeat (within TOLERANCE {tolerance:g}) its point "
+                        f"{ends.min():.6g} from here; tag the crossing on {other_name} too",
+                        source=source,
+                        line=curve.point_lines[i] or None,
+                        curve=curve.name,
+                    )
+                inserts[other_name].append((seg, t, foot, curve.name))
     out = []
     for curve in curves:
         if curve.name not in extra_tags and curve.name not in inserts:
@@ -81,7 +92,7 @@ def _with_tags(
     # Insert from the end so that earlier segment indices stay valid; several crossings on
     # one segment go in parameter order, and ones closer than tolerance share a point.
     for seg in sorted({s for s, *_ in inserts}, reverse=True):
-        here = sorted((t, name, p) for s, t, p, name in inserts if s == seg)
+        here = sorted(((t, name, p) for s, t, p, name in inserts if s == seg), key=_by_t_name)
         merged: list[tuple[np.ndarray, list[str]]] = []
         for _, name, p in here:
             if merged and np.linalg.norm(merged[-1][0] - p) <= tolerance:
@@ -99,3 +110,7 @@ def _with_tags(
         tuple(tuple(x) for x in crossings),
         tuple(lines),
     )
+
+
+def _by_t_name(item: tuple[float, str, np.ndarray]) -> tuple[float, str]:
+    return item[0], item[1]  # never compare the point arrays

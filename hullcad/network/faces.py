@@ -54,6 +54,8 @@ class Faces:
     dart_face: np.ndarray
     rotation: tuple[tuple[int, ...], ...]
     normals: np.ndarray
+    #: the next dart along the same face (or boundary) orbit
+    successor: np.ndarray
 
     def __len__(self) -> int:
         return len(self.faces)
@@ -93,6 +95,7 @@ def find_faces(graph: CurveGraph) -> Faces:
         ring = rotation[heads[d]]
         return ring[(position[d ^ 1] - 1) % len(ring)]
 
+    successor = np.array([follow(d) for d in range(2 * len(graph.edges))], dtype=int)
     seen = np.zeros(2 * len(graph.edges), dtype=bool)
     orbits: list[list[int]] = []
     for start in range(2 * len(graph.edges)):
@@ -102,7 +105,7 @@ def find_faces(graph: CurveGraph) -> Faces:
         while not seen[d]:
             seen[d] = True
             orbit.append(d)
-            d = follow(d)
+            d = successor[d]
         orbits.append(orbit)
     _check_planar(graph, len(orbits))
     faces: list[Face] = []
@@ -122,7 +125,7 @@ def find_faces(graph: CurveGraph) -> Faces:
                 corners=corner_nodes(graph, orbit),
             )
         )
-    return Faces(graph, tuple(faces), tuple(boundaries), dart_face, rotation, oriented)
+    return Faces(graph, tuple(faces), tuple(boundaries), dart_face, rotation, oriented, successor)
 
 
 def _dart_directions(graph: CurveGraph) -> np.ndarray:

@@ -152,7 +152,9 @@ def build_graph(network: Network) -> CurveGraph:
                     line=curve.point_lines[j],
                     curve=curve.name,
                 )
-            edge = Edge(len(edges), ci, order, start, end, i, j, curve.points[i : j + 1], curve.chine)
+            edge = Edge(
+                len(edges), ci, order, start, end, i, j, curve.points[i : j + 1], curve.chine
+            )
             ids.append(edge.id)
             edges.append(edge)
         curve_edges.append(tuple(ids))

@@ -17,7 +17,8 @@ from hullcad.network.model import Network, Polycurve
 from hullcad.tolerance import DEFAULT_RELATIVE_TOLERANCE, MM_PER_UNIT
 
 MAGIC = "HULLCAD NETWORK 1"
-NAME = re.compile(r"^[A-Za-z0-9_.\-]+$")
+NAME = re.compile(r"\A[A-Za-z0-9_.\-]+\Z")
+NUMBER = re.compile(r"\A[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?\Z")
 POINT_SYNTAX = "expected 'x y z [K] [X=name[,name...]]'"
 
 
@@ -25,12 +26,12 @@ def _number(token: str, what: str, *, source: str, line: int, curve: str | None)
     try:
         value = float(token)
     except ValueError:
+        value = None
+    if value is not None and not math.isfinite(value):
+        raise NetworkError(f"{what} {token!r} is not finite", source=source, line=line, curve=curve)
+    if value is None or not NUMBER.match(token):  # float() also takes '1_0' and non-ASCII digits
         raise NetworkError(
             f"{what} {token!r} is not a number", source=source, line=line, curve=curve
-        ) from None
-    if not math.isfinite(value):
-        raise NetworkError(
-            f"{what} {token!r} is not finite", source=source, line=line, curve=curve
         )
     return value
 
@@ -48,9 +49,7 @@ class _CurveBuilder:
     def add(self, tokens: list[str], *, source: str, line: int) -> None:
         where = {"source": source, "line": line, "curve": self.name}
         if len(tokens) < 3 or len(tokens) > 5:
-            raise NetworkError(
-                f"{len(tokens)} fields on a point line, {POINT_SYNTAX}", **where
-            )
+            raise NetworkError(f"{len(tokens)} fields on a point line, {POINT_SYNTAX}", **where)
         xyz = tuple(
             _number(t, f"{axis} coordinate", **where)
             for t, axis in zip(tokens[:3], "xyz", strict=True)
@@ -188,25 +187,26 @@ def build_network(
     curves: list[Polycurve], *, units: str, tolerance: float | None, source: str
 ) -> Network:
     """Check what spans curves (repeats, names of crossings) and complete the crossings."""
+    for curve in curves:  # before the default tolerance, which needs points
+        if len(curve) < 2:
+            raise NetworkError(
+                f"{len(curve)} point(s); a polycurve needs at least 2",
+                source=source,
+                line=curve.line or None,
+                curve=curve.name,
+            )
     if tolerance is None:
         pts = np.concatenate([c.points for c in curves])
         diagonal = float(np.linalg.norm(pts.max(axis=0) - pts.min(axis=0)))
         tolerance = DEFAULT_RELATIVE_TOLERANCE * diagonal if diagonal > 0 else 1e-9
     known = {c.name for c in curves}
     for curve in curves:
-        if len(curve) < 2:
-            raise NetworkError(
-                f"{len(curve)} point(s); a polycurve needs at least 2",
-                source=source,
-                line=curve.line,
-                curve=curve.name,
-            )
         steps = np.linalg.norm(np.diff(curve.points, axis=0), axis=1)
         for i in np.flatnonzero(steps <= tolerance):
             raise NetworkError(
                 f"point repeats the one before it (within TOLERANCE {tolerance:g})",
                 source=source,
-                line=curve.point_lines[i + 1],
+                line=curve.point_lines[i + 1] or None,
                 curve=curve.name,
             )
         for i, crossing in enumerate(curve.crossings):
@@ -215,7 +215,7 @@ def build_network(
                     raise NetworkError(
                         f"X= names unknown polycurve {other!r}",
                         source=source,
-                        line=curve.point_lines[i],
+                        line=curve.point_lines[i] or None,
                         curve=curve.name,
                     )
     resolved = resolve_crossings(curves, tolerance, source)

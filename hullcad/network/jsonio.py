@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 from typing import Any
 
 import numpy as np
@@ -51,7 +52,12 @@ def parse_json(text: str, source: str = "<network>") -> Network:
     if units not in MM_PER_UNIT:
         raise NetworkError(f"unknown units {units!r} (M or MM)", source=source)
     tolerance = data.get("tolerance")
-    if tolerance is not None and not (isinstance(tolerance, int | float) and tolerance > 0):
+    if tolerance is not None and not (
+        isinstance(tolerance, int | float)
+        and not isinstance(tolerance, bool)
+        and math.isfinite(tolerance)
+        and tolerance > 0
+    ):
         raise NetworkError("tolerance must be a positive number", source=source)
     raw = data.get("polycurves")
     if not isinstance(raw, list) or not raw:
@@ -73,10 +79,23 @@ def _curve(item: Any, seen: set[str], source: str) -> Polycurve:
     try:
         points = np.array(item["points"], dtype=float)
         n = len(points)
-        knuckle_set = {int(i) for i in item.get("knuckles", [])}
-        crossing_map = {int(k): tuple(v) for k, v in item.get("crossings", {}).items()}
+        knuckles = item.get("knuckles", [])
+        crossings = item.get("crossings", {})
+        if not isinstance(knuckles, list) or not all(_is_index(i) for i in knuckles):
+            raise ValueError("'knuckles' must be a list of point indices")
+        if not isinstance(crossings, dict) or not all(
+            isinstance(v, list) and v and all(isinstance(x, str) and NAME.match(x) for x in v)
+            for v in crossings.values()
+        ):
+            raise ValueError("'crossings' must map point indices to lists of polycurve names")
+        knuckle_set = set(knuckles)
+        crossing_map = {int(k): tuple(dict.fromkeys(v)) for k, v in crossings.items()}
     except (KeyError, TypeError, ValueError) as exc:
         raise NetworkError(f"malformed polycurve: {exc}", source=source, curve=name) from None
+    if not isinstance(item.get("chine", False), bool):
+        raise NetworkError("'chine' must be true or false", source=source, curve=name)
+    if any(name in x for x in crossing_map.values()):
+        raise NetworkError("a point cannot cross its own polycurve", source=source, curve=name)
     if points.ndim != 2 or points.shape[1] != 3:
         raise NetworkError("points must be [x, y, z] triples", source=source, curve=name)
     if not np.isfinite(points).all():
@@ -90,3 +109,7 @@ def _curve(item: Any, seen: set[str], source: str) -> Polycurve:
         crossings=tuple(crossing_map.get(i, ()) for i in range(n)),
         chine=bool(item.get("chine", False)),
     )
+
+
+def _is_index(value: Any) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool)

@@ -1,0 +1,551 @@
+"""Find the crossings a network does not tag: where two polycurves pass within tolerance.
+
+:func:`find_intersections` returns a new :class:`~hullcad.network.model.Network` in which every
+place where two different polycurves come within the network's tolerance of each other is a
+crossing tagged on both (T-junctions and touching ends included). The steps:
+
+1. **Candidates.** Every segment is cut into pieces no longer than ``h``; the piece centres go
+   into a :class:`scipy.spatial.cKDTree`. Two segments can only come within ``tol`` of each
+   other if two of their pieces have centres within ``h + tol``. ``h`` starts at the median
+   segment length and shrinks while a piece has many neighbours, so that a dense grid of long
+   segments still yields few candidate pairs.
+2. **Closest points** of each candidate pair of segments, vectorised (the clamped
+   segment-segment method of Ericson, *Real-Time Collision Detection*, section 5.1.9).
+3. **One crossing per contact.** A contact is a connected part of the set where the two curves
+   are within ``tol``: neighbouring near pairs of segments whose shared edge or corner is
+   within ``tol`` too. Its closest pair of points represents it.
+4. **Tags.** A contact already tagged on both curves (at a point of the segments it spans) is
+   left alone. Otherwise the crossing point is the midpoint of the two closest points, or an
+   existing vertex of either curve within tolerance of it; crossing points within tolerance of
+   each other (three curves through one point) become one. Each curve tags its own vertex
+   within tolerance of that point, or the point is inserted into it. A contact tagged on one
+   curve only is completed at the tagged vertex.
+
+Point order is kept, no two consecutive points come within tolerance, and the result does not
+depend on the order in which the pairs are found. Run on its own result it changes nothing,
+but for the limits below.
+
+Limits, for geometry at the scale of the tolerance: curves that run together within tolerance
+over a stretch get one crossing per connected stretch; inserting a midpoint moves a curve by
+up to half the tolerance, which can bring a near miss elsewhere within tolerance (a second run
+then finds it); where three curves meet with vertices near the meeting point, their tagged
+points are within tolerance of one shared crossing point, so up to twice it from each other.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+from scipy.spatial import cKDTree
+
+from hullcad.network.crossings import closest_on_polyline
+from hullcad.network.model import Network, Polycurve
+
+#: A piece may have about this many neighbours in the tree before ``h`` is shrunk.
+_NEIGHBOURS = 24
+#: Never cut the segments into more pieces than this.
+_MAX_PIECES = 4_000_000
+#: Segment pairs whose closest points are computed at once.
+_CHUNK = 500_000
+
+
+@dataclass(frozen=True)
+class _Segments:
+    """All segments of a network, numbered globally, curve by curve."""
+
+    start: np.ndarray  # (n, 3) first point
+    end: np.ndarray  # (n, 3) last point
+    delta: np.ndarray  # (n, 3) last point minus first
+    curve: np.ndarray  # (n,) index of the polycurve
+    local: np.ndarray  # (n,) index of the segment in its polycurve
+    offset: np.ndarray  # (curves,) global number of each polycurve's first segment
+
+    @classmethod
+    def of(cls, curves: tuple[Polycurve, ...]) -> _Segments:
+        counts = np.array([len(c) - 1 for c in curves], dtype=np.int64)
+        curve = np.repeat(np.arange(len(curves), dtype=np.int64), counts)
+        local = np.arange(len(curve), dtype=np.int64) - np.repeat(
+            np.cumsum(counts) - counts, counts
+        )
+        start = np.concatenate([c.points[:-1] for c in curves])
+        end = np.concatenate([c.points[1:] for c in curves])
+        return cls(start, end, end - start, curve, local, np.cumsum(counts) - counts)
+
+    def __len__(self) -> int:
+        return len(self.curve)
+
+
+@dataclass(frozen=True)
+class _Contacts:
+    """One row per contact between two curves: its closest pair of segments and points."""
+
+    seg_i: np.ndarray  # global segment on the lower-numbered curve
+    seg_j: np.ndarray  # global segment on the other curve
+    point_i: np.ndarray  # (m, 3) closest point on seg_i
+    point_j: np.ndarray  # (m, 3) closest point on seg_j
+    span_i: np.ndarray  # (m, 2) first and last local segment of the contact on curve i
+    span_j: np.ndarray  # (m, 2) the same on curve j
+
+
+def find_intersections(network: Network) -> Network:
+    """The network with every untagged crossing found, inserted and tagged on both curves.
+
+    Two polycurves cross wherever they pass within ``network.tolerance`` of each other.
+    Crossings already tagged on both curves are kept as they are, so a network whose crossings
+    are all tagged comes back equal to itself.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from hullcad.network.model import Network, Polycurve
+    >>> a = Polycurve("A", np.array([[0, 0, 0], [2, 0, 0]]), (False,) * 2, ((),) * 2)
+    >>> b = Polycurve("B", np.array([[1, -1, 0], [1, 1, 0]]), (False,) * 2, ((),) * 2)
+    >>> net = find_intersections(Network((a, b), tolerance=1e-6))
+    >>> net["A"].points.tolist(), net["A"].crossings
+    ([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [2.0, 0.0, 0.0]], ((), ('B',), ()))
+    """
+    curves = network.polycurves
+    tol = float(network.tolerance)
+    if len(curves) < 2:
+        return _rebuilt(network, curves)
+    segments = _Segments.of(curves)
+    seg_i, seg_j = _candidate_pairs(segments, tol)
+    contacts = _contacts(segments, seg_i, seg_j, tol)
+    if contacts is None:
+        return _rebuilt(network, curves)
+    return _rebuilt(network, _applied(curves, _edits(curves, segments, contacts, tol), tol))
+
+
+# -- 1. candidate pairs of segments ------------------------------------------------------------
+
+
+def _candidate_pairs(segments: _Segments, tol: float) -> tuple[np.ndarray, np.ndarray]:
+    """Pairs of segments of different curves that may come within ``tol``, lower curve first."""
+    length = np.linalg.norm(segments.delta, axis=1)
+    total = float(length.sum())
+    h = max(float(np.median(length)), tol, total / _MAX_PIECES)
+    while True:
+        count = np.maximum(1, np.ceil(length / h)).astype(np.int64)
+        owner = np.repeat(np.arange(len(segments), dtype=np.int64), count)
+        k = np.arange(len(owner), dtype=np.int64) - np.repeat(np.cumsum(count) - count, count)
+        fraction = (k + 0.5) / count[owner]
+        centres = segments.start[owner] + fraction[:, None] * segments.delta[owner]
+        radius = (h + tol) * (1 + 1e-9)
+        tree = cKDTree(centres)
+        sample = centres[:: max(1, len(centres) // 1000)]
+        mean = float(np.mean(tree.query_ball_point(sample, radius, return_length=True)))
+        shorter = max(h * (_NEIGHBOURS / 2) / mean, tol, total / _MAX_PIECES)
+        if mean <= _NEIGHBOURS or shorter > 0.8 * h:
+            break
+        h = shorter
+    pairs = tree.query_pairs(radius, output_type="ndarray")
+    a, b = owner[pairs[:, 0]], owner[pairs[:, 1]]
+    ca, cb = segments.curve[a], segments.curve[b]
+    keep = ca != cb
+    a, b, swap = a[keep], b[keep], (ca > cb)[keep]
+    lo, hi = np.where(swap, b, a), np.where(swap, a, b)
+    n = len(segments)
+    key = np.unique(lo * n + hi)
+    return key // n, key % n
+
+
+# -- 2. closest points -------------------------------------------------------------------------
+
+
+def closest_points(
+    p1: np.ndarray, d1: np.ndarray, p2: np.ndarray, d2: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Closest points of segments ``p1 + s d1`` and ``p2 + t d2`` (row by row) and their gap."""
+    r = p1 - p2
+    a = np.maximum(np.einsum("ij,ij->i", d1, d1), np.finfo(float).tiny)
+    e = np.maximum(np.einsum("ij,ij->i", d2, d2), np.finfo(float).tiny)
+    b = np.einsum("ij,ij->i", d1, d2)
+    c = np.einsum("ij,ij->i", d1, r)
+    f = np.einsum("ij,ij->i", d2, r)
+    denom = a * e - b * b
+    skew = denom > 1e-12 * a * e  # parallel segments: start from s = 0
+    s = np.where(skew, np.clip((b * f - c * e) / np.where(skew, denom, 1.0), 0.0, 1.0), 0.0)
+    t = (b * s + f) / e
+    s = np.where(t < 0, np.clip(-c / a, 0, 1), np.where(t > 1, np.clip((b - c) / a, 0, 1), s))
+    t = np.clip(t, 0.0, 1.0)
+    x1 = p1 + s[:, None] * d1
+    x2 = p2 + t[:, None] * d2
+    return x1, x2, np.linalg.norm(x1 - x2, axis=1)
+
+
+def _contacts(
+    segments: _Segments, seg_i: np.ndarray, seg_j: np.ndarray, tol: float
+) -> _Contacts | None:
+    """The near pairs of segments, grouped into contacts, each with its closest pair."""
+    near_i, near_j, pts_i, pts_j, gaps = [], [], [], [], []
+    for lo in range(0, len(seg_i), _CHUNK):
+        i, j = seg_i[lo : lo + _CHUNK], seg_j[lo : lo + _CHUNK]
+        x1, x2, gap = closest_points(
+            segments.start[i], segments.delta[i], segments.start[j], segments.delta[j]
+        )
+        near = gap <= tol
+        near_i.append(i[near])
+        near_j.append(j[near])
+        pts_i.append(x1[near])
+        pts_j.append(x2[near])
+        gaps.append(gap[near])
+    if not sum(len(g) for g in gaps):
+        return None
+    i, j = np.concatenate(near_i), np.concatenate(near_j)
+    gap = np.concatenate(gaps)
+    labels, count = _group(segments, i, j, tol)
+    # the closest pair of each contact; ties go to the lowest segments
+    n = len(segments)
+    order = np.lexsort((i * n + j, gap, labels))
+    first = order[np.r_[True, labels[order][1:] != labels[order][:-1]]]
+    span_i = _span(segments.local[i], labels, count)
+    span_j = _span(segments.local[j], labels, count)
+    return _Contacts(
+        i[first],
+        j[first],
+        np.concatenate(pts_i)[first],
+        np.concatenate(pts_j)[first],
+        span_i,
+        span_j,
+    )
+
+
+# -- 3. contacts -------------------------------------------------------------------------------
+
+
+def _group(segments: _Segments, i: np.ndarray, j: np.ndarray, tol: float) -> tuple[np.ndarray, int]:
+    """Label near pairs of segments by contact: the connected parts of the near set.
+
+    In the (s, t) parameter square of two segments the distance is convex, so the near set of
+    each pair is convex, and the near sets of two neighbouring pairs (neighbours on both
+    curves, corners included) are connected exactly when the edge or corner they share comes
+    within ``tol``. Two crossings on neighbouring segments (a curve folding back) stay apart.
+    """
+    n, m = len(segments), len(i)
+    key = i * n + j  # sorted: the pairs come from np.unique
+    rows, cols = [], []
+    for di, dj in ((0, 1), (1, 0), (1, 1), (1, -1)):
+        ni, nj = i + di, j + dj
+        ok = (ni < n) & (nj >= 0) & (nj < n)
+        ok[ok] &= (segments.curve[ni[ok]] == segments.curve[i[ok]]) & (
+            segments.curve[nj[ok]] == segments.curve[j[ok]]
+        )
+        wanted = ni * n + nj
+        pos = np.minimum(np.searchsorted(key, wanted), m - 1)
+        hit = np.flatnonzero(ok & (key[pos] == wanted))
+        a, b = i[hit], j[hit]
+        if (di, dj) == (0, 1):  # the shared edge: segment a against the end of segment b
+            gap = _point_to_segment(segments.end[b], segments.start[a], segments.delta[a])
+        elif (di, dj) == (1, 0):
+            gap = _point_to_segment(segments.end[a], segments.start[b], segments.delta[b])
+        elif (di, dj) == (1, 1):  # the shared corner: two vertices
+            gap = np.linalg.norm(segments.end[a] - segments.end[b], axis=1)
+        else:
+            gap = np.linalg.norm(segments.end[a] - segments.start[b], axis=1)
+        linked = gap <= tol
+        rows.append(hit[linked])
+        cols.append(pos[hit[linked]])
+    r, c = np.concatenate(rows), np.concatenate(cols)
+    graph = coo_matrix((np.ones(len(r), dtype=np.int8), (r, c)), shape=(m, m))
+    count, labels = connected_components(graph, directed=False)
+    return labels, int(count)
+
+
+def _point_to_segment(point: np.ndarray, start: np.ndarray, delta: np.ndarray) -> np.ndarray:
+    dd = np.maximum(np.einsum("ij,ij->i", delta, delta), np.finfo(float).tiny)
+    t = np.clip(np.einsum("ij,ij->i", point - start, delta) / dd, 0.0, 1.0)
+    return np.linalg.norm(start + t[:, None] * delta - point, axis=1)
+
+
+def _span(local: np.ndarray, labels: np.ndarray, count: int) -> np.ndarray:
+    lo = np.full(count, np.iinfo(np.int64).max, dtype=np.int64)
+    hi = np.full(count, -1, dtype=np.int64)
+    np.minimum.at(lo, labels, local)
+    np.maximum.at(hi, labels, local)
+    return np.stack([lo, hi], axis=1)
+
+
+# -- 4. tags and inserted points ---------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class _Edits:
+    """Tags on existing vertices and points to insert, one row each, as arrays."""
+
+    tag_curve: np.ndarray  # (k,) curve that gets the tag
+    tag_vertex: np.ndarray  # (k,) its vertex
+    tag_partner: np.ndarray  # (k,) the curve named by the tag
+    ins_curve: np.ndarray  # (m,) curve that gets the point
+    ins_segment: np.ndarray  # (m,) local segment the point goes into
+    ins_param: np.ndarray  # (m,) where along it, in [0, 1]: the order of points
+    ins_point: np.ndarray  # (m, 3)
+    ins_partner: np.ndarray  # (m,) the curve named by the new point's tag
+
+
+def _tag_keys(curves: tuple[Polycurve, ...]) -> tuple[np.ndarray, int]:
+    """Sorted ``(curve * n + partner) * width + vertex`` of every tag in the network."""
+    index = {c.name: k for k, c in enumerate(curves)}
+    width = max(len(c) for c in curves) + 1
+    keys = [
+        (ci * len(curves) + index[name]) * width + k
+        for ci, c in enumerate(curves)
+        for k, names in enumerate(c.crossings)
+        for name in names
+        if name in index
+    ]
+    return np.unique(np.array(keys, dtype=np.int64)), width
+
+
+def _tagged_vertex(
+    keys: np.ndarray,
+    width: int,
+    curves: tuple[Polycurve, ...],
+    curve: np.ndarray,
+    partner: np.ndarray,
+    span: np.ndarray,
+    near: np.ndarray,
+    tol: float,
+) -> np.ndarray:
+    """A vertex of ``curve`` tagged with ``partner`` on the segments ``span`` (lo..hi), or
+    else within ``2 tol`` of the contact's closest point ``near``; -1 if there is none."""
+    base = (curve * len(curves) + partner) * width
+    left = np.searchsorted(keys, base + span[:, 0], side="left")
+    right = np.searchsorted(keys, base + span[:, 1] + 1, side="right")
+    found = right > left
+    vertex = np.full(len(curve), -1, dtype=np.int64)
+    vertex[found] = keys[left[found]] - base[found]
+    # a tag of the pair elsewhere may still be this contact, when a curve folds back on
+    # itself within tolerance: measure (rare, so one by one)
+    first = np.searchsorted(keys, base, side="left")
+    last = np.searchsorted(keys, base + width, side="left")
+    for k in np.flatnonzero(~found & (last > first)).tolist():
+        vertices = keys[first[k] : last[k]] - base[k]
+        gaps = np.linalg.norm(curves[curve[k]].points[vertices] - near[k], axis=1)
+        if gaps.min() <= 2 * tol:
+            vertex[k] = vertices[int(np.argmin(gaps))]
+    return vertex
+
+
+def _edits(
+    curves: tuple[Polycurve, ...], segments: _Segments, contacts: _Contacts, tol: float
+) -> _Edits:
+    """What to tag and insert for the contacts not already tagged on both curves."""
+    ci, cj = segments.curve[contacts.seg_i], segments.curve[contacts.seg_j]
+    keys, width = _tag_keys(curves)
+    tagged_i = _tagged_vertex(keys, width, curves, ci, cj, contacts.span_i, contacts.point_i, tol)
+    tagged_j = _tagged_vertex(keys, width, curves, cj, ci, contacts.span_j, contacts.point_j, tol)
+
+    # Tagged on one curve only (networks built in code): complete it at the tagged vertex,
+    # if the other curve passes within tolerance of it; else the tag is some other crossing.
+    extra_seg: list[int] = []
+    extra_partner: list[int] = []
+    extra_point: list[np.ndarray] = []
+    for k in np.flatnonzero((tagged_i >= 0) != (tagged_j >= 0)).tolist():
+        if tagged_i[k] >= 0:
+            own, vertex, other, span = ci[k], tagged_i[k], cj[k], contacts.span_j[k]
+        else:
+            own, vertex, other, span = cj[k], tagged_j[k], ci[k], contacts.span_i[k]
+        at = curves[own].points[vertex]
+        lo, hi = int(span[0]), int(span[1])
+        dist, local, _ = closest_on_polyline(at, curves[other].points[lo : hi + 2])
+        if dist > tol:
+            tagged_i[k] = tagged_j[k] = -1
+            continue
+        extra_seg.append(int(segments.offset[other]) + lo + local)
+        extra_partner.append(int(own))
+        extra_point.append(at)
+
+    # Tagged on neither curve: the midpoint, or the nearest vertex of the two segments near it.
+    new = np.flatnonzero((tagged_i < 0) & (tagged_j < 0))
+    si, sj = contacts.seg_i[new], contacts.seg_j[new]
+    mid = 0.5 * (contacts.point_i[new] + contacts.point_j[new])
+    a_i, a_j = segments.start[si], segments.start[sj]
+    ends = np.stack([a_i, segments.end[si], a_j, segments.end[sj]], axis=1)
+    gap = np.linalg.norm(ends - mid[:, None, :], axis=2)
+    rows = np.arange(len(new))
+    nearest = np.argmin(gap, axis=1)
+    snap = gap[rows, nearest] <= tol
+    point = np.where(snap[:, None], ends[rows, nearest], mid)
+    gap = np.linalg.norm(contacts.point_i[new] - contacts.point_j[new], axis=1)
+    point, keep = _shared(point, snap, gap, ci[new] * len(curves) + cj[new], tol)
+    si, sj, point = si[keep], sj[keep], point[keep]
+    seg = np.concatenate([si, sj])
+    partner = segments.curve[np.concatenate([sj, si])]
+    point = np.concatenate([point, point])
+    if extra_seg:
+        seg = np.concatenate([seg, np.array(extra_seg, dtype=np.int64)])
+        partner = np.concatenate([partner, np.array(extra_partner, dtype=np.int64)])
+        point = np.concatenate([point, np.array(extra_point)])
+
+    # Each curve tags its own vertex within tolerance of the point, or takes the point.
+    a = segments.start[seg]
+    d = segments.delta[seg]
+    gap_a = np.linalg.norm(point - a, axis=1)
+    gap_b = np.linalg.norm(point - segments.end[seg], axis=1)
+    local = segments.local[seg]
+    own = segments.curve[seg]
+    on_vertex = np.minimum(gap_a, gap_b) <= tol
+    vertex = np.where(gap_b < gap_a, local + 1, local)
+    dd = np.maximum(np.einsum("ij,ij->i", d, d), np.finfo(float).tiny)
+    param = np.clip(np.einsum("ij,ij->i", point - a, d) / dd, 0.0, 1.0)
+    put = ~on_vertex
+    return _Edits(
+        own[on_vertex],
+        vertex[on_vertex],
+        partner[on_vertex],
+        own[put],
+        local[put],
+        param[put],
+        point[put],
+        partner[put],
+    )
+
+
+def _shared(
+    point: np.ndarray, snap: np.ndarray, gap: np.ndarray, pair: np.ndarray, tol: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Crossing points within ``tol`` of each other (three curves meeting, or one curve passing
+    a zigzag of another) become one point: an existing vertex if there is one among them, else
+    that of the closest contact. Returns the points and which contacts to keep: one per pair of
+    curves at each shared point."""
+    m = len(point)
+    keep = np.ones(m, dtype=bool)
+    if m < 2:
+        return point, keep
+    pairs = cKDTree(point).query_pairs(tol, output_type="ndarray")
+    if not len(pairs):
+        return point, keep
+    graph = coo_matrix((np.ones(len(pairs), dtype=np.int8), (pairs[:, 0], pairs[:, 1])), (m, m))
+    _, labels = connected_components(graph, directed=False)
+    order = np.lexsort((np.arange(m), gap, ~snap, labels))
+    first = order[np.r_[True, labels[order][1:] != labels[order][:-1]]]
+    # the best contact of each pair of curves at each shared point
+    order = np.lexsort((np.arange(m), gap, ~snap, pair, labels))
+    key_l, key_p = labels[order], pair[order]
+    keep[:] = False
+    keep[order[np.r_[True, (key_l[1:] != key_l[:-1]) | (key_p[1:] != key_p[:-1])]]] = True
+    return point[first[labels]], keep
+
+
+def _applied(curves: tuple[Polycurve, ...], edits: _Edits, tol: float) -> tuple[Polycurve, ...]:
+    """The curves with the tags added and the points inserted, in order along each curve."""
+    names = [c.name for c in curves]
+    rank = np.argsort(np.argsort(np.array(names, dtype=object)))  # tags list names sorted
+    # points on one segment within tol of the first of their run share that point
+    order = np.lexsort(
+        (rank[edits.ins_partner], edits.ins_param, edits.ins_segment, edits.ins_curve)
+    )
+    curve = edits.ins_curve[order]
+    seg = edits.ins_segment[order]
+    point = edits.ins_point[order]
+    partner = edits.ins_partner[order]
+    head = _heads(curve, seg, point, tol)
+
+    # the tags of each kept point, and the tags added to existing vertices
+    heads, head_tags = _grouped_names(head, partner, rank, names)
+    width = max(len(c) for c in curves) + 1
+    tag_keys, vertex_tags = _grouped_names(
+        edits.tag_curve * width + edits.tag_vertex, edits.tag_partner, rank, names
+    )
+    tag_curve = tag_keys // width
+    tag_vertex = (tag_keys % width).tolist()
+
+    out = list(curves)
+    kept = curve[heads]
+    for c in sorted(set(tag_curve.tolist()) | set(kept.tolist())):
+        lo, hi = np.searchsorted(kept, c, "left"), np.searchsorted(kept, c, "right")
+        tlo, thi = np.searchsorted(tag_curve, c, "left"), np.searchsorted(tag_curve, c, "right")
+        mine = heads[lo:hi]
+        out[c] = _with_edits(
+            curves[c],
+            seg[mine],
+            point[mine],
+            head_tags[lo:hi],
+            dict(zip(tag_vertex[tlo:thi], vertex_tags[tlo:thi], strict=True)),
+        )
+    return tuple(out)
+
+
+def _heads(curve: np.ndarray, seg: np.ndarray, point: np.ndarray, tol: float) -> np.ndarray:
+    """For sorted insertions, the index of the one each joins (itself if it starts a point)."""
+    m = len(curve)
+    head = np.arange(m)
+    if m < 2:
+        return head
+    close = (
+        (curve[1:] == curve[:-1])
+        & (seg[1:] == seg[:-1])
+        & (np.linalg.norm(point[1:] - point[:-1], axis=1) <= tol)
+    )
+    run = np.cumsum(np.r_[True, ~close]) - 1  # runs of points each close to the one before
+    first = np.flatnonzero(np.r_[True, ~close])
+    head = first[run]
+    # a run of 3 or more may be longer than tol: measure each from its head, in order
+    size = np.bincount(run)
+    for r in np.flatnonzero(size >= 3):
+        start = first[r]
+        current = start
+        for k in range(start + 1, start + size[r]):
+            if np.linalg.norm(point[k] - point[current]) > tol:
+                current = k
+            head[k] = current
+    return head
+
+
+def _grouped_names(
+    key: np.ndarray, partner: np.ndarray, rank: np.ndarray, names: list[str]
+) -> tuple[np.ndarray, list[tuple[str, ...]]]:
+    """The distinct keys, sorted, and for each the sorted distinct names of its partners."""
+    if not len(key):
+        return key, []
+    order = np.lexsort((rank[partner], key))
+    key, partner = key[order], partner[order]
+    fresh = np.r_[True, (key[1:] != key[:-1]) | (partner[1:] != partner[:-1])]
+    key, partner = key[fresh], partner[fresh]
+    starts = np.flatnonzero(np.r_[True, key[1:] != key[:-1]])
+    sizes = np.diff(np.r_[starts, len(key)])
+    single = [(name,) for name in names]
+    out = [single[p] for p in partner[starts].tolist()]
+    for g in np.flatnonzero(sizes > 1).tolist():
+        s = starts[g]
+        out[g] = tuple(names[p] for p in partner[s : s + sizes[g]].tolist())
+    return key[starts], out
+
+
+def _with_edits(
+    curve: Polycurve,
+    seg: np.ndarray,
+    point: np.ndarray,
+    tags: list[tuple[str, ...]],
+    vertex_tags: dict[int, tuple[str, ...]],
+) -> Polycurve:
+    """``curve`` with points inserted after vertices ``seg`` (sorted) and tags added."""
+    n, m = len(curve), len(seg)
+    old_at = np.arange(n) + np.searchsorted(seg, np.arange(n), side="left")
+    new_at = seg + 1 + np.arange(m)
+    points = np.empty((n + m, 3))
+    points[old_at] = curve.points
+    points[new_at] = point
+    knuckles = np.zeros(n + m, dtype=bool)
+    knuckles[old_at] = curve.knuckles
+    crossings: list[tuple[str, ...]] = [()] * (n + m)
+    lines = [0] * (n + m)
+    for k, (at, x, line) in enumerate(
+        zip(old_at.tolist(), curve.crossings, curve.point_lines, strict=True)
+    ):
+        extra = vertex_tags.get(k)
+        crossings[at] = x + tuple(t for t in extra if t not in x) if extra else x
+        lines[at] = line
+    for at, s, x in zip(new_at.tolist(), seg.tolist(), tags, strict=True):
+        crossings[at] = x
+        lines[at] = curve.point_lines[s]
+    return curve.with_points(points, tuple(knuckles.tolist()), tuple(crossings), tuple(lines))
+
+
+def _rebuilt(network: Network, curves: tuple[Polycurve, ...]) -> Network:
+    return Network(
+        tuple(curves), units=network.units, tolerance=network.tolerance, source=network.source
+    )

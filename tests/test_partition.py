@@ -1,0 +1,142 @@
+"""Partitioners: every face in one region, regions are disks, no chine inside, four-sided
+patches; exact is never worse than the others and its optimum is checked by brute force."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+from gridnet import grid_network, random_spec
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from hullcad.network import faces_of
+from hullcad.network.faces import Faces
+from hullcad.partition import GAParameters, Partition, genetic, joint, partition, patch_cost
+from hullcad.partition.genetic import edge_genes
+from hullcad.partition.regions import region_of
+
+
+def check_layout(faces: Faces, result: Partition) -> None:
+    """The properties every method's result must have."""
+    seen: list[int] = []
+    for region in result.regions:
+        seen += region.faces
+        again = region_of(faces, region.faces)
+        assert again is not None, "a region is not a disk or holds a chine"
+        assert again.corners == region.corners or set(again.loop) == set(region.loop)
+        assert region.side_count == len(region.sides)
+        for side in region.sides:
+            assert len({faces.graph.edges[d >> 1].curve for d in side}) == 1
+        # a chine never runs inside a region
+        df = faces.dart_face
+        for f in region.faces:
+            for d in faces.faces[f].darts:
+                if df[d ^ 1] in region.faces and df[d ^ 1] != f:
+                    assert not faces.graph.edges[d >> 1].chine
+    assert sorted(seen) == list(range(len(faces.faces))), "regions must tile the faces"
+    # after splitting, every patch is four-sided: a region of n != 4 corners becomes n quads
+    assert result.patches == sum(patch_cost(r.side_count, result.triangles) for r in result.regions)
+
+
+def small_faces(seed: int, size: int = 5) -> Faces:
+    return faces_of(grid_network(random_spec(np.random.default_rng(seed), size)))
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 10_000), triangles=st.sampled_from(["split", "degenerate"]))
+def test_every_method_gives_a_valid_layout(seed: int, triangles: str) -> None:
+    faces = small_faces(seed)
+    results = {
+        m: partition(faces, m, seed=seed % 7, triangles=triangles)  # type: ignore[arg-type]
+        for m in ("split", "recursive", "exact")
+    }
+    for result in results.values():
+        check_layout(faces, result)
+    exact = results["exact"]
+    assert exact.patches <= results["recursive"].patches
+    assert exact.patches <= results["split"].patches
+    assert exact.lower_bound is not None and exact.lower_bound <= exact.patches
+    assert exact.optimal
+
+
+@settings(max_examples=10, deadline=None)
+@given(seed=st.integers(0, 10_000))
+def test_ga_and_joint_give_valid_layouts(seed: int) -> None:
+    faces = small_faces(seed, 4)
+    quick = GAParameters(generations=60, stall=20)
+    for result in (genetic(faces, seed=seed, params=quick), joint(faces, seed=seed, params=quick)):
+        check_layout(faces, result)
+        assert partition(faces, "exact").patches <= result.patches
+
+
+def best_in_model(faces: Faces) -> int:
+    """Fewest patches over every choice of removable edges whose regions are single faces
+    or three- or four-sided disks (the exact method's model), by brute force."""
+    units = [frozenset([f.id]) for f in faces.faces]
+    genes = edge_genes(faces, units)
+    best = sum(patch_cost(f.sides) for f in faces.faces)
+    for bits in itertools.product([0, 1], repeat=len(genes)):
+        parent = list(range(len(faces.faces)))
+
+        def find(i: int) -> int:
+            while parent[i] != i:
+                i = parent[i]
+            return i
+
+        for bit, edges in zip(bits, genes, strict=True):
+            if not bit:
+                a, b = faces.neighbours(int(edges[0]))
+                parent[find(a)] = find(b)
+        groups: dict[int, set[int]] = {}
+        for f in range(len(faces.faces)):
+            groups.setdefault(find(f), set()).add(f)
+        cost = 0
+        for members in groups.values():
+            region = region_of(faces, members)
+            if region is None or (len(members) > 1 and region.side_count not in (3, 4)):
+                break
+            cost += region.cost()
+        else:
+            best = min(best, cost)
+    return best
+
+
+@pytest.mark.parametrize("seed", [s for s in range(60) if s % 3 == 0])
+def test_exact_is_optimal_by_brute_force(seed: int) -> None:
+    faces = small_faces(seed, 4)
+    if len(edge_genes(faces, [frozenset([f.id]) for f in faces.faces])) > 12:
+        pytest.skip("too many removable edges to enumerate")
+    result = partition(faces, "exact")
+    assert result.optimal
+    assert result.patches == best_in_model(faces) == result.lower_bound
+
+
+def test_methods_are_deterministic() -> None:
+    faces = small_faces(11)
+    for method in ("recursive", "ga", "joint", "exact"):
+        a = partition(faces, method, seed=3)  # type: ignore[arg-type]
+        b = partition(faces, method, seed=3)  # type: ignore[arg-type]
+        assert [sorted(r.faces) for r in a.regions] == [sorted(r.faces) for r in b.regions]
+
+
+def test_format_example_best_layout() -> None:
+    from test_faces import example
+
+    faces = faces_of(example())
+    result = partition(faces, "exact")
+    # two four-sided regions, below and above the chine M
+    assert result.optimal and result.patches == 2 == len(result.regions)
+    assert all(r.four_sided for r in result.regions)
+    assert partition(faces, "recursive").patches == 2
+
+
+def test_split_counts_n_quads_per_n_sided_face() -> None:
+    faces = small_faces(6)
+    result = partition(faces, "split")
+    assert len(result.regions) == len(faces.faces)
+    assert result.patches == sum(patch_cost(f.sides) for f in faces.faces)
+    degenerate = partition(faces, "split", triangles="degenerate")
+    triangles = sum(1 for f in faces.faces if f.sides == 3)
+    assert result.patches - degenerate.patches == 2 * triangles
