@@ -211,11 +211,41 @@ def level_gap(hull: Hull, curve: Curve, u: Array, s: Array) -> Array:
     return curve.field(u, s, hull.surface(u, s)) - curve.level
 
 
+def _secant(f: Callable[[float], float], a: float, b: float) -> float:
+    """A root of ``f`` bracketed by [a, b]: secant steps kept inside the bracket, then brentq."""
+    fa, fb = f(a), f(b)
+    if fa == 0.0:
+        return a
+    if fb == 0.0:
+        return b
+    x0, f0, x1, f1 = a, fa, b, fb
+    for _ in range(12):
+        x = x1 - f1 * (x1 - x0) / (f1 - f0)
+        if not a < x < b:
+            break
+        fx = f(x)
+        if fx == 0.0 or abs(x - x1) < 1e-15:
+            return x
+        if (fx > 0) == (fb > 0):
+            b, fb = x, fx
+        else:
+            a, fa = x, fx
+        x0, f0, x1, f1 = x1, f1, x, fx
+    return brentq(f, a, b, xtol=1e-15, rtol=1e-15)
+
+
 def solve_other(hull: Hull, curve: Curve, p: Array) -> Array:
-    """The other parameter of ``curve`` at along-parameters ``p``, by bisection to the last bit."""
+    """The other parameter of ``curve`` at along-parameters ``p``, by bisection to the last bit
+    (or bracketed secant steps for a single point)."""
     p = np.asarray(p, dtype=float)
     if curve.fixed:
         return np.full(p.shape, curve.level)
+    if p.size == 1:
+
+        def gap(q: float) -> float:
+            return float(level_gap(hull, curve, *uv(curve, p.reshape(1), np.array([q])))[0])
+
+        return np.full(p.shape, _secant(gap, 0.0, 1.0))
     lo, hi = np.zeros(p.shape), np.ones(p.shape)
     for _ in range(64):
         mid = 0.5 * (lo + hi)
@@ -251,7 +281,7 @@ def _edge_root(hull: Hull, curve: Curve, a: float, b: float, q: float) -> float:
     def gap(p: float) -> float:
         return float(level_gap(hull, curve, *uv(curve, np.array(p), np.array(q))))
 
-    return brentq(gap, a, b, xtol=1e-15, rtol=1e-15)
+    return _secant(gap, a, b)
 
 
 def _runs(ok: Array) -> list[tuple[int, int]]:
@@ -320,7 +350,7 @@ def _nested_root(hull: Hull, a: Curve, b: Curve, u0: float, u1: float) -> tuple[
             return float(s[0] - solve_other(hull, b, np.array([u]))[0])
         return float(level_gap(hull, b, u, s[0]))
 
-    u = brentq(gap, u0, u1, xtol=1e-15, rtol=1e-15)
+    u = _secant(gap, u0, u1)
     return float(u), float(solve_other(hull, a, np.array([u]))[0])
 
 
@@ -332,7 +362,7 @@ def solve_crossing(
     if a.fixed or b.fixed:
         fixed, other = (a, b) if a.fixed else (b, a)
         s = fixed.level
-        u = brentq(lambda t: float(level_gap(hull, other, t, s)), u0, u1, xtol=1e-15, rtol=1e-15)
+        u = _secant(lambda t: float(level_gap(hull, other, t, s)), u0, u1)
         return float(u), s
     t = g0 / (g0 - g1)
     found = _newton(hull, a, b, u0 + t * (u1 - u0), s0 + t * (s1 - s0))
@@ -360,25 +390,76 @@ def _flips(g: Array) -> Array:
 
 @cache
 def pair_crossings(hull: Hull, a: Curve, b: Curve) -> tuple[Crossing, ...]:
-    """Where the pieces of longitudinal ``a`` cross those of ``b``: (piece, piece, u, s)."""
+    """Where the pieces of longitudinal ``a`` and ``b`` cross: (piece, piece, u, s)."""
     if a.fixed and b.fixed:
         return ()
     found = []
     for pa in trace(hull, a):
         for pb in trace(hull, b):
-            if b.along == "u":
-                lo, hi = max(pa.p[0], pb.p[0]), min(pa.p[-1], pb.p[-1])
-                if lo >= hi:
-                    continue
-                u = np.union1d(pa.p[(pa.p >= lo) & (pa.p <= hi)], pb.p[(pb.p >= lo) & (pb.p <= hi)])
-                s = _other_at(hull, a, pa, u)
-                g = s - _other_at(hull, b, pb, u)
-            else:
-                u, s = pa.p, pa.q
-                g = level_gap(hull, b, u, s)
+            lo, hi = max(pa.p[0], pb.p[0]), min(pa.p[-1], pb.p[-1])
+            if lo >= hi:
+                continue
+            u = np.union1d(pa.p[(pa.p >= lo) & (pa.p <= hi)], pb.p[(pb.p >= lo) & (pb.p <= hi)])
+            s = _other_at(hull, a, pa, u)
+            g = s - _other_at(hull, b, pb, u)
             for k in _flips(g):
                 cu, cs = solve_crossing(hull, a, b, (u[k], s[k], g[k]), (u[k + 1], s[k + 1], g[k + 1]))
-                if b.along == "u" or pb.p[0] - 1e-12 <= cs <= pb.p[-1] + 1e-12:
+                found.append((pa.name, pb.name, cu, cs))
+    return tuple(found)
+
+
+def _batch_newton(hull: Hull, a: Curve, bs: list[Curve], u: Array, s: Array) -> tuple[Array, ...]:
+    """Newton on many crossings at once: ``a`` with ``bs[i]`` from (u[i], s[i]); and which settled."""
+    h = 1e-7
+    u0, s0 = u.copy(), s.copy()
+    levels = np.array([b.level for b in bs])
+    settled = np.zeros(len(u), dtype=bool)
+    for _ in range(30):
+        uu = np.stack([u, u + h, u], axis=-1)
+        ss = np.stack([s, s, s + h], axis=-1)
+        pts = hull.surface(uu, ss)
+        fa = a.field(uu, ss, pts) - a.level
+        fb = bs[0].field(uu, ss, pts) - levels[:, None]
+        j = np.stack([fa[:, 1:] - fa[:, :1], fb[:, 1:] - fb[:, :1]], axis=1) / h
+        det = j[:, 0, 0] * j[:, 1, 1] - j[:, 0, 1] * j[:, 1, 0]
+        du = (-fa[:, 0] * j[:, 1, 1] + fb[:, 0] * j[:, 0, 1]) / det
+        ds = (-fb[:, 0] * j[:, 0, 0] + fa[:, 0] * j[:, 1, 0]) / det
+        u, s = u + du, s + ds
+        settled = np.maximum(np.abs(du), np.abs(ds)) < 1e-15
+        if settled.all():
+            break
+    near = np.maximum(np.abs(u - u0), np.abs(s - s0)) < 0.01
+    return u, s, settled & near & np.isfinite(u) & np.isfinite(s)
+
+
+@cache
+def station_crossings(hull: Hull, a: Curve, bs: tuple[Curve, ...]) -> tuple[Crossing, ...]:
+    """Where longitudinal ``a`` crosses the transverse curves ``bs`` (one field), batched."""
+    found = []
+    for pa in trace(hull, a):
+        pts = hull.surface(pa.p, pa.q)
+        brackets = []
+        for b in bs:
+            g = b.field(pa.p, pa.q, pts) - b.level
+            brackets += [(b, k, g[k], g[k + 1]) for k in _flips(g)]
+        if not brackets:
+            continue
+        k = np.array([br[1] for br in brackets])
+        t = np.array([br[2] / (br[2] - br[3]) for br in brackets])
+        u = pa.p[k] + t * (pa.p[k + 1] - pa.p[k])
+        s = pa.q[k] + t * (pa.q[k + 1] - pa.q[k])
+        if a.fixed:
+            settled = np.zeros(len(u), dtype=bool)
+        else:
+            u, s, settled = _batch_newton(hull, a, [br[0] for br in brackets], u, s)
+            settled &= (u >= pa.p[k] - 1e-9) & (u <= pa.p[k + 1] + 1e-9)
+        for i, (b, kk, g0, g1) in enumerate(brackets):
+            cu, cs = float(u[i]), float(s[i])
+            if not settled[i]:
+                lo, hi = (pa.p[kk], pa.q[kk], g0), (pa.p[kk + 1], pa.q[kk + 1], g1)
+                cu, cs = solve_crossing(hull, a, b, lo, hi)
+            for pb in trace(hull, b):
+                if pb.p[0] - 1e-12 <= cs <= pb.p[-1] + 1e-12:
                     found.append((pa.name, pb.name, cu, cs))
     return tuple(found)
 
@@ -429,15 +510,23 @@ class LinesPlan:
         """Faces of the network on its disk: E - V + 1."""
         return self.edge_count - len(self.nodes) + 1
 
-    def closest(self) -> tuple[float, str, list[str], list[str]]:
-        """The two nodes closest along a piece: distance, piece, and the pieces at each."""
-        best = (np.inf, "", [], [])
+    def close_pairs(self, gap: float) -> list[tuple[float, str, set[str]]]:
+        """Consecutive nodes on a piece closer than ``gap``: distance, piece, curves at both."""
+        out = []
         for name, piece in self.pieces.items():
-            for i, j in zip(piece.nodes[:-1], piece.nodes[1:], strict=True):
-                d = float(np.linalg.norm(self.nodes[i].xyz - self.nodes[j].xyz))
-                if d < best[0]:
-                    best = (d, name, self.nodes[i].pieces, self.nodes[j].pieces)
-        return best
+            ends = np.array([self.nodes[k].xyz for k in piece.nodes])
+            dist = np.linalg.norm(np.diff(ends, axis=0), axis=1)
+            for i in np.flatnonzero(dist < gap):
+                at = (*self.nodes[piece.nodes[i]].pieces, *self.nodes[piece.nodes[i + 1]].pieces)
+                out.append((float(dist[i]), name, {self.pieces[n].curve.name for n in at}))
+        return sorted(out, key=lambda c: (c[0], c[1]))
+
+    def closest(self) -> float:
+        """The shortest distance between consecutive nodes on a piece."""
+        return min(
+            float(np.linalg.norm(np.diff([self.nodes[k].xyz for k in p.nodes], axis=0), axis=1).min())
+            for p in self.pieces.values()
+        )
 
 
 def locate(hull: Hull, curves: Sequence[Curve]) -> LinesPlan:
@@ -453,8 +542,9 @@ def locate(hull: Hull, curves: Sequence[Curve]) -> LinesPlan:
     longs = [c for c in curves if c.along == "u" and c.name not in edge_names]
     trans = [c for c in curves if c.along == "s" and c.name not in edge_names]
     for i, a in enumerate(longs):
-        for b in (*longs[i + 1 :], *trans):
+        for b in longs[i + 1 :]:
             found += pair_crossings(hull, a, b)
+        found += station_crossings(hull, a, tuple(trans))
     nodes: list[Node] = []
     where: dict[tuple[int, int], int] = {}
     for a, b, u, s in sorted(found, key=lambda f: (f[2], f[3], f[0], f[1])):
@@ -462,7 +552,7 @@ def locate(hull: Hull, curves: Sequence[Curve]) -> LinesPlan:
         k = where.get(key)
         if k is None:
             k = len(nodes)
-            nodes.append(Node(u, s, hull.surface(np.array([u]), np.array([s]))[0], []))
+            nodes.append(Node(u, s, np.zeros(3), []))
             for du in (-1, 0, 1):
                 for ds in (-1, 0, 1):
                     where.setdefault((key[0] + du, key[1] + ds), k)
@@ -470,36 +560,42 @@ def locate(hull: Hull, curves: Sequence[Curve]) -> LinesPlan:
             if name not in nodes[k].pieces:
                 nodes[k].pieces.append(name)
                 pieces[name].nodes.append(k)
+    xyz = hull.surface(np.array([n.u for n in nodes]), np.array([n.s for n in nodes]))
+    for node, p in zip(nodes, xyz, strict=True):
+        node.xyz = p
     for piece in pieces.values():
         order = np.argsort([piece.along(nodes[k])[0] for k in piece.nodes], kind="stable")
         piece.nodes = [piece.nodes[k] for k in order]
     return LinesPlan(hull, tuple(curves), pieces, nodes)
 
 
-def spread(hull: Hull, curves: Sequence[Curve], rounds: int = 80) -> list[Curve]:
+def spread(hull: Hull, curves: Sequence[Curve], rounds: int = 60) -> list[Curve]:
     """Nudge movable levels until no two nodes on a piece are closer than ``hull.min_gap``.
 
-    Of the curves at the two closest nodes the least-moved movable one moves, alternately up
-    and down by growing steps of ``min_gap``; deterministic.
+    For each pair too close, the least-moved movable curve through them moves, alternately up
+    and down by growing steps of ``min_gap``. Deterministic.
     """
     curves = list(curves)
+    index = {c.name: i for i, c in enumerate(curves)}
     nominal = {c.name: c.level for c in curves}
     moves = dict.fromkeys(nominal, 0)
     for _ in range(rounds):
-        plan = locate(hull, curves)
-        dist, _, at_a, at_b = plan.closest()
-        if dist >= hull.min_gap:
+        close = locate(hull, curves).close_pairs(hull.min_gap)
+        if not close:
             return curves
-        names = {plan.pieces[n].curve.name for n in (*at_a, *at_b)}
-        index = {c.name: i for i, c in enumerate(curves)}
-        movable = sorted((moves[n], n) for n in names if n in index and curves[index[n]].movable)
-        if not movable:
-            raise ValueError(f"{hull.name}: nodes {dist:.4f} apart among fixed curves {names}")
-        name = movable[0][1]
-        moves[name] += 1
-        k = moves[name]
-        step = hull.min_gap * ((k + 1) // 2) * (1 if k % 2 else -1)
-        curves[index[name]] = replace(curves[index[name]], level=nominal[name] + step)
+        moved: set[str] = set()
+        for dist, piece, names in close:
+            free = [n for n in names if n in index and curves[index[n]].movable]
+            if not free:
+                raise ValueError(f"{hull.name}: nodes on {piece} {dist:.4f} apart: {names}")
+            if moved.intersection(free):
+                continue
+            name = min(free, key=lambda n: (moves[n], n))
+            moves[name] += 1
+            k = moves[name]
+            step = hull.min_gap * ((k + 1) // 2) * (1 if k % 2 else -1)
+            curves[index[name]] = replace(curves[index[name]], level=nominal[name] + step)
+            moved.add(name)
     raise ValueError(f"{hull.name}: could not spread the crossings in {rounds} rounds")
 
 
@@ -654,7 +750,7 @@ def wigley_surface(u: Array, s: Array) -> Array:
 def wigley_hull() -> Hull:
     """The Wigley hull, L = 100 m, B = 10 m, T = 6.25 m; its sheer is the waterline z = 0."""
     edges = {"u0": "STERN", "u1": "STEM", "s0": "KEEL", "s1": "SHEER"}
-    return Hull("wigley", wigley_surface, edges, spacing=2.0, min_gap=0.15)
+    return Hull("wigley", wigley_surface, edges, spacing=2.0, min_gap=0.08)
 
 
 def wigley_curves() -> list[Curve]:
@@ -722,7 +818,7 @@ def type_b_hull() -> Hull:
     ]
     edges = {"u0": "STERN", "u1": "STEM", "s0": "KEEL", "s1": "SHEER"}
     surface = sectioned(panels, [0.0, 0.35, 0.55, 0.8, 1.0])
-    return Hull("type_b", surface, edges, spacing=2.0, min_gap=0.15)
+    return Hull("type_b", surface, edges, spacing=2.0, min_gap=0.02)
 
 
 def type_b_curves() -> list[Curve]:
@@ -730,14 +826,14 @@ def type_b_curves() -> list[Curve]:
     curves = [girth_line("CH1", 0.35), girth_line("CH2", 0.55), girth_line("KN1", 0.8)]
     curves += [station(numbered("ST", k), 2.5 * k) for k in range(1, 40)]
     curves += [waterline(numbered("WL", k), 0.5 * k) for k in range(1, 21)]
-    curves += [buttock(numbered("BT", k), float(k)) for k in range(2, 8)]
+    curves += [buttock(numbered("BT", k), float(k)) for k in range(2, 7)]
     return curves
 
 
 # ---------------------------------------------------------------------------------------------
 # Type C: the aft body of an 80 m vessel: raked transom, skeg, chine and knuckle lines
 
-C_MID, C_TIP = 36.0, 0.585
+C_MID, C_TIP = 36.0, 0.591
 
 
 def c_transom_x(z: Array) -> Array:
@@ -807,7 +903,7 @@ def type_c_hull() -> Hull:
         return p
 
     edges = {"u0": "TRANSOM", "u1": "MIDSHIP", "s0": "KEEL", "s1": "SHEER"}
-    return Hull("type_c", surface, edges, spacing=1.0, min_gap=0.1, knuckle_edges=("u0",))
+    return Hull("type_c", surface, edges, spacing=0.5, min_gap=0.02, knuckle_edges=("u0",))
 
 
 def type_c_curves() -> list[Curve]:
@@ -818,7 +914,7 @@ def type_c_curves() -> list[Curve]:
 
     curves = [Curve("SKEG", "u", skeg_root, 0.0, chine=True, knuckle=True)]
     curves += [girth_line("CH1", 0.4), girth_line("KN1", 0.6), girth_line("KN2", 0.8)]
-    curves += [station(numbered("ST", k), float(k)) for k in range(1, 36)]
-    curves += [waterline(numbered("WL", k), 0.5 * k) for k in range(1, 15)]
+    curves += [station(numbered("ST", k / 2), 0.5 * k) for k in range(1, 72)]
+    curves += [waterline(numbered("WL", k / 2), 0.25 * k) for k in (1, *range(2, 29, 2))]
     curves += [buttock(numbered("BT", k), float(k)) for k in range(1, 7)]
     return curves

@@ -43,7 +43,7 @@ def grid_network(spec: GridSpec, samples: int = 1) -> Network:
         return cols[i][0] <= j <= cols[i][1] and rows[j][0] <= i <= rows[j][1]
 
     curves = []
-    for kind, lines, other in (("c", cols, rows), ("r", rows, cols)):
+    for kind, lines in (("c", cols), ("r", rows)):
         for k, (a, b) in lines.items():
             if b <= a:
                 continue
@@ -67,9 +67,11 @@ def grid_network(spec: GridSpec, samples: int = 1) -> Network:
             )
     for i, j in sorted(spec.diagonals):
         corners = [(i, j), (i + 1, j), (i, j + 1), (i + 1, j + 1)]
-        whole = all(crosses_col(a, b) for a, b in corners) and all(
-            cols[a][0] <= j and cols[a][1] >= j + 1 for a in (i, i + 1)
-        ) and all(rows[b][0] <= i and rows[b][1] >= i + 1 for b in (j, j + 1))
+        whole = (
+            all(crosses_col(a, b) for a, b in corners)
+            and all(cols[a][0] <= j and cols[a][1] >= j + 1 for a in (i, i + 1))
+            and all(rows[b][0] <= i and rows[b][1] >= i + 1 for b in (j, j + 1))
+        )
         if not whole:
             continue
         ends = [sheet(i, j), sheet(i + 0.5, j + 0.5), sheet(i + 1, j + 1)]

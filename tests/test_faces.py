@@ -14,6 +14,7 @@ from hullcad.network.corners import corner_nodes, sides, without_spurs
 from hullcad.network.model import Network, Polycurve
 from hullcad.partition.regions import region_of
 
+
 def example() -> Network:
     from test_reader import EXAMPLE as text
 
@@ -79,15 +80,16 @@ def test_curve_leaving_and_reentering_a_boundary() -> None:
         "L2": [(2, 0, 0), (3, 0, 0)],
     }
     curves = [
-        Polycurve("L", np.array([(0, 0, 0), (1, 0, 0), (2, 0, 0), (3, 0, 0)], float),
-                  (False,) * 4, (("S",), ("J",), ("J",), ("E",))),
+        Polycurve(
+            "L",
+            np.array([(0, 0, 0), (1, 0, 0), (2, 0, 0), (3, 0, 0)], float),
+            (False,) * 4,
+            (("S",), ("J",), ("J",), ("E",)),
+        ),
         Polycurve("J", np.array(pts["J"], float), (False,) * 3, (("L",), (), ("L",))),
-        Polycurve("S", np.array([(0, 0, 0), (0, 1, 0)], float), (False,) * 2,
-                  (("L",), ("T",))),
-        Polycurve("E", np.array([(3, 0, 0), (3, 1, 0)], float), (False,) * 2,
-                  (("L",), ("T",))),
-        Polycurve("T", np.array([(0, 1, 0), (3, 1, 0)], float), (False,) * 2,
-                  (("S",), ("E",))),
+        Polycurve("S", np.array([(0, 0, 0), (0, 1, 0)], float), (False,) * 2, (("L",), ("T",))),
+        Polycurve("E", np.array([(3, 0, 0), (3, 1, 0)], float), (False,) * 2, (("L",), ("T",))),
+        Polycurve("T", np.array([(0, 1, 0), (3, 1, 0)], float), (False,) * 2, (("S",), ("E",))),
     ]
     faces = faces_of(Network(tuple(curves), tolerance=1e-9))
     by_size = sorted(faces.faces, key=lambda f: len(f.darts))
@@ -153,8 +155,7 @@ def test_any_number_of_sides() -> None:
 
 def test_real_lines_plan_faces() -> None:
     """Series 60 (Cb 0.70) offsets, published by others: 12 bottom + 84 side faces."""
-    faces = faces_of(read_network(Path(__file__).parent.parent / "fixtures" /
-                                  "series60_cb070.hcn"))
+    faces = faces_of(read_network(Path(__file__).parent.parent / "fixtures" / "series60_cb070.hcn"))
     assert len(faces) == 96
     # the two end bays of the flat bottom are triangles, all other faces are quads
     assert faces.side_histogram() == {3: 2, 4: 94}

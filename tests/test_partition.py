@@ -77,21 +77,21 @@ def best_in_model(faces: Faces) -> int:
     units = [frozenset([f.id]) for f in faces.faces]
     genes = edge_genes(faces, units)
     best = sum(patch_cost(f.sides) for f in faces.faces)
+
+    def find(parent: list[int], i: int) -> int:
+        while parent[i] != i:
+            i = parent[i]
+        return i
+
     for bits in itertools.product([0, 1], repeat=len(genes)):
         parent = list(range(len(faces.faces)))
-
-        def find(i: int) -> int:
-            while parent[i] != i:
-                i = parent[i]
-            return i
-
         for bit, edges in zip(bits, genes, strict=True):
             if not bit:
                 a, b = faces.neighbours(int(edges[0]))
-                parent[find(a)] = find(b)
+                parent[find(parent, a)] = find(parent, b)
         groups: dict[int, set[int]] = {}
         for f in range(len(faces.faces)):
-            groups.setdefault(find(f), set()).add(f)
+            groups.setdefault(find(parent, f), set()).add(f)
         cost = 0
         for members in groups.values():
             region = region_of(faces, members)

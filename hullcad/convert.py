@@ -1,0 +1,198 @@
+"""The pipeline end to end: network -> faces -> partition -> patches -> sewn shell.
+
+:func:`convert` returns a :class:`Conversion` (the build123d Shell and its TopoDS_Shape,
+the patches with their surfaces, the partition and a report); :func:`write` writes IGES,
+STEP, BREP and the JSON report, each atomically.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from hullcad.atomic import write_text
+from hullcad.check.network_fit import network_distances
+from hullcad.check.seams import seams
+from hullcad.exchange import (
+    SewResult,
+    build123d_shell,
+    check_valid,
+    faces_from_surfaces,
+    mirror_y,
+    sew,
+    write_brep,
+    write_iges,
+    write_step,
+)
+from hullcad.network import Faces, Network, faces_of
+from hullcad.partition import Method, Partition, TriangleMode, partition
+from hullcad.surface.curves import SideCurves
+from hullcad.surface.patch import Patch, build_patches, snapped
+
+#: patches must meet every interior network point this closely (mm); fits aim at a half
+FIT_MM = 0.5
+
+
+@dataclass(frozen=True, eq=False)
+class Conversion:
+    """Everything a hand-off script needs from one conversion."""
+
+    network: Network
+    faces: Faces
+    partition: Partition
+    patches: list[Patch]
+    sewn: SewResult
+    report: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def shape(self) -> Any:
+        """The sewn TopoDS_Shape (a shell)."""
+        return self.sewn.shape
+
+    @property
+    def shell(self) -> Any:
+        """The build123d Shell."""
+        return build123d_shell(self.sewn.shape)
+
+    @property
+    def names(self) -> list[str]:
+        """Patch names in the order of the shell's faces."""
+        return self.sewn.face_names([p.name for p in self.patches])
+
+
+def sewing_tolerance(network: Network) -> float:
+    """Sewing tolerance tied to model size: 1e-7 of the bounding-box diagonal."""
+    low, high = network.bbox()
+    return max(1e-7 * float(np.linalg.norm(high - low)), 1e-9)
+
+
+def convert(
+    network: Network,
+    method: Method = "exact",
+    *,
+    time_limit: float = 30.0,
+    triangles: TriangleMode = "split",
+    seed: int | None = None,
+    mirror: bool = False,
+    stage: Callable[[str], None] = lambda name: None,
+) -> Conversion:
+    """Network to sewn shell; ``stage`` is told each stage's name as it starts."""
+    seconds: dict[str, float] = {}
+
+    def timed(name: str, fn: Callable[[], Any]) -> Any:
+        stage(name)
+        t0 = time.perf_counter()
+        out = fn()
+        seconds[name] = round(time.perf_counter() - t0, 3)
+        return out
+
+    tol = network.tolerances
+    found: Faces = timed("faces", lambda: faces_of(network))
+    layout: Partition = timed(
+        "partition",
+        lambda: partition(found, method, time_limit=time_limit, triangles=triangles, seed=seed),
+    )
+    fit = tol.from_mm(FIT_MM) / 2
+    patches: list[Patch] = timed("surfaces", lambda: build_patches(layout, found, fit))
+    sew_tol = sewing_tolerance(network)
+
+    def sew_all() -> SewResult:
+        shape_faces = faces_from_surfaces([p.surface for p in patches], sew_tol)
+        result = sew(shape_faces, sew_tol)
+        if mirror:
+            both = shape_faces + faces_from_surfaces_mirrored(shape_faces)
+            result = sew(both, sew_tol)
+        return result
+
+    sewn: SewResult = timed("sew", sew_all)
+    checks = timed("check", lambda: _figures(network, found, patches, sewn))
+    report = {
+        "network": network.source,
+        "units": network.units,
+        "method": method,
+        "faces": len(found),
+        "regions": len(layout.regions),
+        "patches": len(patches),
+        "lower_bound": layout.lower_bound,
+        "optimal": layout.optimal,
+        "sewing_tolerance": sew_tol,
+        "mirror": mirror,
+        **checks,
+        "seconds": seconds,
+    }
+    return Conversion(network, found, layout, patches, sewn, report)
+
+
+def faces_from_surfaces_mirrored(faces: list[Any]) -> list[Any]:
+    """The starboard half: each port face mirrored in y = 0."""
+    from hullcad.exchange.shell import faces_of as shape_faces
+
+    return [f for face in faces for f in shape_faces(mirror_y(face))]
+
+
+def _figures(network: Network, found: Faces, patches: list[Patch], sewn: SewResult) -> dict:
+    """Shell and fit figures for the report (lengths in mm)."""
+    tol = network.tolerances
+    distances, per_patch = network_distances(found, patches)
+    joints = seams(found, patches, SideCurves(snapped(found.graph)))
+    return {
+        "shell_faces": len(sewn.faces),
+        "free_edges": sewn.free,
+        "is_shell": sewn.is_shell,
+        "open_boundary_loops": len(found.boundaries),
+        "multiple_edges": sewn.multiple,
+        "valid": check_valid(sewn.shape),
+        "max_gap_mm": tol.to_mm(joints.max_gap),
+        "g1_smooth_max_deg": round(joints.g1_smooth_max, 3),
+        "g1_smooth_p95_deg": round(joints.g1_smooth_p95, 3),
+        "g1_sharp_min_deg": joints.g1_sharp_min,
+        "network_max_mm": tol.to_mm(float(distances.max())),
+        "network_rms_mm": tol.to_mm(float(np.sqrt(np.mean(distances**2)))),
+        "per_patch": [
+            {
+                "name": p.name,
+                "faces": len(p.region.faces),
+                "sides": p.region.side_count,
+                "interior_points": len(p.interior),
+                "network_max_mm": tol.to_mm(per_patch[p.name]),
+                "poles": [p.surface.NbUPoles(), p.surface.NbVPoles()],
+            }
+            for p in patches
+        ],
+    }
+
+
+def write(
+    conversion: Conversion,
+    *,
+    iges: str | os.PathLike[str] | None = None,
+    step: str | os.PathLike[str] | None = None,
+    brep: str | os.PathLike[str] | None = None,
+    report: str | os.PathLike[str] | None = None,
+    ap242: bool = False,
+) -> dict[str, float]:
+    """Write the requested files; seconds per writer."""
+    units = conversion.network.units
+    names = conversion.names
+    shape = conversion.shape
+    seconds: dict[str, float] = {}
+    for key, target, fn in (
+        ("iges", iges, lambda p: write_iges(shape, p, units, names)),
+        ("step", step, lambda p: write_step(shape, p, units, names,
+                                            "AP242" if ap242 else "AP214")),
+        ("brep", brep, lambda p: write_brep(shape, p)),
+    ):
+        if target is not None:
+            t0 = time.perf_counter()
+            fn(target)
+            seconds[key] = round(time.perf_counter() - t0, 3)
+    if report is not None:
+        body = {**conversion.report, "write_seconds": seconds}
+        write_text(report, json.dumps(body, indent=2) + "\n")
+    return seconds

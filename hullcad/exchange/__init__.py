@@ -1,0 +1,60 @@
+"""Shapes out to IGES, STEP and BREP, and back: sewing, naming, checking, reading.
+
+Shapes are in model units (metres or millimetres); writers take ``units`` ``"M"`` or
+``"MM"`` and write coordinates unscaled with that unit declared. Face names go with
+:func:`faces_of` order; :meth:`SewResult.face_names` reorders names given per input patch.
+"""
+
+from hullcad.exchange.brep import read_brep, write_brep
+from hullcad.exchange.iges import write_iges
+from hullcad.exchange.read import (
+    ExchangeError,
+    Units,
+    face_count,
+    read_iges,
+    read_names,
+    read_shape,
+    read_step,
+)
+from hullcad.exchange.shell import (
+    SewResult,
+    as_topods,
+    build123d_shell,
+    check_valid,
+    edges_of,
+    faces_from_surfaces,
+    faces_of,
+    free_edges,
+    mirror_y,
+    overused_edges,
+    sew,
+    shell_volume,
+)
+from hullcad.exchange.step import named_document, write_step
+
+__all__ = [
+    "ExchangeError",
+    "SewResult",
+    "Units",
+    "as_topods",
+    "build123d_shell",
+    "check_valid",
+    "edges_of",
+    "face_count",
+    "faces_from_surfaces",
+    "faces_of",
+    "free_edges",
+    "mirror_y",
+    "named_document",
+    "overused_edges",
+    "read_brep",
+    "read_iges",
+    "read_names",
+    "read_shape",
+    "read_step",
+    "sew",
+    "shell_volume",
+    "write_brep",
+    "write_iges",
+    "write_step",
+]

@@ -1,0 +1,27 @@
+"""OCCT's native BREP format: exact, unitless, for caching shapes between runs."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from OCP.BRepTools import BRepTools
+from OCP.TopoDS import TopoDS_Shape
+
+from hullcad.atomic import write_with
+from hullcad.exchange.read import ExchangeError, quiet, read_brep
+from hullcad.exchange.shell import as_topods
+
+__all__ = ["read_brep", "write_brep"]
+
+
+def write_brep(shape: TopoDS_Shape, path: str | os.PathLike[str]) -> None:
+    """Write ``shape`` to a BREP file, atomically."""
+    shape = as_topods(shape)
+
+    def writer(tmp: Path) -> None:
+        with quiet():
+            if not BRepTools.Write_s(shape, str(tmp)):
+                raise ExchangeError(path, "BREP writer failed")
+
+    write_with(path, writer)

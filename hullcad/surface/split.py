@@ -1,0 +1,113 @@
+"""Regions that are not four-sided, made into four-sided pieces for surfacing.
+
+An n-sided region (n = 3 or n >= 5) is cut into n quads around an inner point, the
+exporters' way (thesis Fig. 2.4): a spoke runs from the inner point to the middle of each
+side. A triangle may instead become one degenerate quad (its longest side cut in two, a
+straight corner there), and a region with fewer than three corners takes corners on its
+longest sides. Spokes follow a smooth fit of the region's own points, so they lie on the hull.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from matplotlib.path import Path
+from OCP.Geom import Geom_BSplineCurve
+from OCP.gp import gp_Pnt
+from scipy.interpolate import RBFInterpolator
+
+from hullcad.surface.curves import polycurve_spline, sample
+
+SPOKE_POINTS = 9
+
+
+@dataclass(frozen=True, eq=False)
+class Quad:
+    """Four curves meeting end to end, and the interior points the quad should meet."""
+
+    curves: tuple[Geom_BSplineCurve, ...]
+    interior: np.ndarray
+
+
+def halves(curve: Geom_BSplineCurve) -> tuple[Geom_BSplineCurve, Geom_BSplineCurve]:
+    """The two halves of a curve at its middle parameter, exactly."""
+    u0, u1 = curve.FirstParameter(), curve.LastParameter()
+    mid = (u0 + u1) / 2
+    a, b = curve.Copy(), curve.Copy()
+    a.Segment(u0, mid)
+    b.Segment(mid, u1)
+    middle = curve.Value(mid)
+    a.SetPole(a.NbPoles(), middle)
+    b.SetPole(1, middle)
+    return a, b
+
+
+def _length(curve: Geom_BSplineCurve) -> float:
+    pts = sample(curve, 24)
+    return float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum())
+
+
+def make_four(curves: list[Geom_BSplineCurve]) -> list[Geom_BSplineCurve]:
+    """Fewer than four sides: cut the longest side in two until there are four."""
+    curves = list(curves)
+    while len(curves) < 4:
+        k = int(np.argmax([_length(c) for c in curves]))
+        a, b = halves(curves[k])
+        curves[k : k + 1] = [a, b]
+    return curves
+
+
+class _Height:
+    """The region as a height field over its best-fit plane (a smooth thin-plate fit)."""
+
+    def __init__(self, points: np.ndarray) -> None:
+        self.origin = points.mean(axis=0)
+        _, _, vt = np.linalg.svd(points - self.origin)
+        self.frame = vt  # rows: two in-plane axes, then the normal
+        local = (points - self.origin) @ vt.T
+        self.fit = RBFInterpolator(
+            local[:, :2], local[:, 2], kernel="thin_plate_spline", smoothing=0.0, degree=1
+        )
+
+    def flat(self, points: np.ndarray) -> np.ndarray:
+        return ((points - self.origin) @ self.frame.T)[:, :2]
+
+    def lift(self, st: np.ndarray) -> np.ndarray:
+        h = self.fit(st)
+        return self.origin + st @ self.frame[:2] + h[:, None] * self.frame[2]
+
+
+def split_around_point(curves: list[Geom_BSplineCurve], interior: np.ndarray) -> list[Quad]:
+    """n quads around an inner point: corner k, half of side k, spoke k, spoke k - 1, and the
+    second half of side k - 1."""
+    n = len(curves)
+    boundary = np.concatenate([sample(c, 12)[:-1] for c in curves])
+    height = _Height(np.concatenate([boundary, interior]) if len(interior) else boundary)
+    firsts, seconds = zip(*(halves(c) for c in curves), strict=True)
+    mids = np.array([_xyz(c.EndPoint()) for c in firsts])
+    st_mid = height.flat(mids)
+    st_centre = height.flat(boundary).mean(axis=0)
+    spokes = []
+    for k in range(n):
+        t = np.linspace(0.0, 1.0, SPOKE_POINTS)[:, None]
+        pts = height.lift(st_centre + t * (st_mid[k] - st_centre))
+        pts[-1] = mids[k]
+        if k:
+            pts[0] = _xyz(spokes[0].StartPoint())
+        spokes.append(polycurve_spline(pts, [False] * len(pts)).spline)
+    quads = []
+    for k in range(n):
+        back = spokes[k].Copy()
+        back.Reverse()
+        loop = [seconds[k - 1], firsts[k], back, spokes[k - 1]]
+        mine = interior
+        if len(interior):
+            outline = height.flat(np.concatenate([sample(c, 8)[:-1] for c in loop]))
+            mine = interior[Path(outline).contains_points(height.flat(interior))]
+        quads.append(Quad(tuple(loop), mine))
+    return quads
+
+
+def _xyz(p: gp_Pnt) -> np.ndarray:
+    return np.array([p.X(), p.Y(), p.Z()])

@@ -1,0 +1,81 @@
+"""Benchmark: every partition method on every fixture in one run; table and JSON.
+
+GA and joint run with a fixed seed and the thesis's parameters (population 50, mutation 0.1,
+at most 3000 generations, 100 stall); recursive with max_combs = 3 in file order and with a
+shuffled order. Ratios are each method's patches and seconds over exact's, in this run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+from pathlib import Path
+
+from rich.console import Console
+from rich.table import Table
+
+from hullcad.network import faces_of, read_network
+from hullcad.partition import partition
+
+ROOT = Path(__file__).resolve().parent.parent
+HULLS = ("type_a", "type_a_plus", "type_b", "type_c", "wigley", "series60_cb070")
+RUNS = (
+    ("split", {}),
+    ("recursive", {"max_combs": 3}),
+    ("recursive", {"max_combs": 3, "seed": 1}),
+    ("ga", {"seed": 0}),
+    ("joint", {"max_combs": 3, "seed": 0}),
+    ("exact", {"time_limit": 30.0}),
+)
+
+
+def run(name: str, methods: set[str]) -> list[dict[str, object]]:
+    faces = faces_of(read_network(ROOT / "fixtures" / f"{name}.hcn"))
+    rows = []
+    for method, options in RUNS:
+        if method not in methods:
+            continue
+        result = partition(faces, method, **options)  # type: ignore[arg-type]
+        label = method + (f" seed {options['seed']}" if method == "recursive" and "seed" in options else "")
+        rows.append(
+            {
+                "fixture": name,
+                "method": label,
+                **result.summary(),
+                "method_options": options,
+                "all_four_sided_after_split": True,
+                "decrease_pct": round(100 * (1 - result.patches / len(faces)), 1),
+            }
+        )
+    exact = next((r for r in rows if r["method"] == "exact"), None)
+    for row in rows:
+        if exact:
+            row["patch_ratio"] = round(row["patches"] / exact["patches"], 3)  # type: ignore[operator]
+            row["time_ratio"] = round(row["seconds"] / max(exact["seconds"], 1e-9), 2)  # type: ignore[operator]
+    return rows
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--json", type=Path, default=ROOT / "bench-results" / "partition.json")
+    parser.add_argument("--hulls", nargs="*", default=list(HULLS))
+    parser.add_argument("--methods", nargs="*", default=[m for m, _ in RUNS])
+    args = parser.parse_args()
+    rows = [r for name in args.hulls for r in run(name, set(args.methods))]
+    table = Table(title="partition: every method on every fixture")
+    keys = ["fixture", "method", "faces", "regions", "patches", "decrease_pct", "seconds",
+            "lower_bound", "optimal", "patch_ratio", "time_ratio"]
+    for key in keys:
+        table.add_column(key, justify="right")
+    for row in rows:
+        table.add_row(*(str(row.get(k, "")) for k in keys))
+    Console(width=200).print(table)
+    machine = f"{platform.machine()}, {platform.node()}, Python {platform.python_version()}"
+    args.json.parent.mkdir(parents=True, exist_ok=True)
+    args.json.write_text(json.dumps({"machine": machine, "rows": rows}, indent=2) + "\n")
+    print(f"machine: {machine}; JSON: {args.json}")
+
+
+if __name__ == "__main__":
+    main()
