@@ -133,17 +133,86 @@ def partition_cmd(
         _table(f"{network} ({method})", result.summary())
 
 
+def _with_progress(network: Network, **options: Any) -> Any:
+    """Run the conversion with a rich progress bar over its stages."""
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from hullcad.convert import STAGES, convert
+
+    with Progress(
+        TextColumn("{task.description:<10}"),
+        BarColumn(),
+        TimeElapsedColumn(),
+        console=Console(stderr=True),
+        transient=True,
+    ) as bar:
+        task = bar.add_task("faces", total=len(STAGES))
+
+        def stage(name: str) -> None:
+            bar.update(task, description=name, completed=STAGES.index(name))
+
+        result = convert(network, stage=stage, **options)
+        bar.update(task, completed=len(STAGES))
+    return result
+
+
+@app.command("convert")
+def convert_cmd(
+    network: NetworkArg,
+    output: Annotated[Path, typer.Option("-o", "--output", help="IGES file to write")],
+    step: Annotated[Path | None, typer.Option(help="STEP file to write as well")] = None,
+    brep: Annotated[Path | None, typer.Option(help="BREP file (for debugging)")] = None,
+    method: Annotated[str, typer.Option(help="partition method")] = "exact",
+    time_limit: Annotated[float, typer.Option(help="exact: seconds")] = 30.0,
+    triangles: Annotated[str, typer.Option(help="split or degenerate")] = "split",
+    report: Annotated[Path | None, typer.Option(help="JSON report to write")] = None,
+    mirror: Annotated[bool, typer.Option(help="add the starboard half")] = False,
+    ap242: Annotated[bool, typer.Option("--ap242", help="STEP AP242 instead of AP214")] = False,
+    find_intersections: FindOpt = False,
+) -> None:
+    """Network to four-sided B-spline patches, sewn into a shell, written as IGES/STEP."""
+    from hullcad.convert import write
+    from hullcad.partition import METHODS
+
+    if method not in METHODS:
+        raise typer.BadParameter(
+            f"{method!r} is not one of {', '.join(METHODS)}", param_hint="--method"
+        )
+    result = _with_progress(
+        load(network, find_intersections),
+        method=method,
+        time_limit=time_limit,
+        triangles=triangles,
+        mirror=mirror,
+    )
+    write(result, iges=output, step=step, brep=brep, report=report, ap242=ap242)
+    summary = {k: v for k, v in result.report.items() if k != "per_patch"}
+    _table(f"{network} -> {output}", summary)
+
+
 def run_demo(out: Path) -> dict[str, Any]:
-    """The main job on the embedded default hull: faces, pictures and reports in ``out``."""
+    """The main job on the embedded default hull: faces, layout, IGES, STEP, report and
+    pictures in ``out``."""
     from hullcad.atomic import write_text
+    from hullcad.convert import write
     from hullcad.plot import plot_layout
 
-    found: Faces = faces_of(read_network(default_hull()))
-    summary = faces_summary(found)
+    network = read_network(default_hull())
+    found: Faces = faces_of(network)
     out.mkdir(parents=True, exist_ok=True)
-    write_text(out / "faces.json", json.dumps(summary, indent=2) + "\n")
+    write_text(out / "faces.json", json.dumps(faces_summary(found), indent=2) + "\n")
     plot_layout(found, None, out / "network.png", title=f"default hull: {len(found)} faces")
-    return summary
+    result = _with_progress(network)
+    layout = result.partition
+    plot_layout(
+        found,
+        [sorted(r.faces) for r in layout.regions],
+        out / "layout.png",
+        title=f"exact: {len(layout.regions)} regions, {layout.patches} patches",
+        outlines=[r.loop for r in layout.regions],
+    )
+    write(result, iges=out / "hull.igs", step=out / "hull.stp", report=out / "report.json")
+    return {k: v for k, v in result.report.items() if k != "per_patch"}
 
 
 @app.command()
@@ -155,6 +224,37 @@ def demo(
     """Run the pipeline on the embedded default hull into ./hullcad-demo/."""
     summary = run_demo(out)
     _table(f"default hull -> {out}/", summary)
+
+
+@app.command("check")
+def check_cmd(
+    file: Annotated[Path, typer.Argument(help="IGES, STEP or BREP file to check")],
+    network: Annotated[
+        Path | None, typer.Option(help="the network it was made from (.hcn or .json)")
+    ] = None,
+    gate: Annotated[str, typer.Option(help="strict or pdq")] = "strict",
+    json_out: Annotated[bool, typer.Option("--json")] = False,
+    plot_path: Annotated[Path | None, typer.Option("--plot", help="PNG of the shell")] = None,
+) -> None:
+    """Read a hull file back, sew it without healing and check gaps, G1 and topology.
+
+    Exit code 0 when the gate passes, 4 when it fails, 2 for unreadable input.
+    """
+    from hullcad.check.report import plot_inspection, print_report
+    from hullcad.check.shell import GATES, inspect_file
+
+    if gate not in GATES:
+        raise typer.BadParameter(f"{gate!r} is not one of {', '.join(GATES)}", param_hint="--gate")
+    inspection = inspect_file(file, load(network) if network is not None else None)
+    report = inspection.report(gate)  # type: ignore[arg-type]
+    if plot_path is not None:
+        plot_inspection(inspection, report, plot_path)
+    if json_out:
+        _print_json(report.as_dict())
+    else:
+        print_report(report, console, title=f"{file}")
+    if not report.passed:
+        raise typer.Exit(4)
 
 
 def main() -> None:

@@ -35,6 +35,8 @@ from hullcad.partition import Method, Partition, TriangleMode, partition
 from hullcad.surface.curves import SideCurves
 from hullcad.surface.patch import Patch, build_patches, snapped
 
+#: the stages :func:`convert` reports, in order
+STAGES = ("faces", "partition", "surfaces", "sew", "check")
 #: patches must meet every interior network point this closely (mm); fits aim at a half
 FIT_MM = 0.5
 
@@ -184,8 +186,7 @@ def write(
     seconds: dict[str, float] = {}
     for key, target, fn in (
         ("iges", iges, lambda p: write_iges(shape, p, units, names)),
-        ("step", step, lambda p: write_step(shape, p, units, names,
-                                            "AP242" if ap242 else "AP214")),
+        ("step", step, lambda p: write_step(shape, p, units, names, "AP242" if ap242 else "AP214")),
         ("brep", brep, lambda p: write_brep(shape, p)),
     ):
         if target is not None:

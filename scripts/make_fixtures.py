@@ -39,7 +39,7 @@ from hullcad.network.io import read_network, write_network  # noqa: E402
 from hullcad.network.model import Network, Polycurve  # noqa: E402
 
 TOLERANCE = 0.0005
-GRID = np.linspace(0.0, 1.0, 1201)
+GRID = np.linspace(0.0, 1.0, 801)
 SCRIPT = "scripts/make_fixtures.py"
 
 Array = np.ndarray
@@ -254,14 +254,21 @@ def solve_other(hull: Hull, curve: Curve, p: Array) -> Array:
     return 0.5 * (lo + hi)
 
 
-def check_graph(hull: Hull, curve: Curve, n: int = 601) -> None:
-    """Raise unless ``curve`` crosses each line of a grid across it at most once."""
+@cache
+def check_grid(hull: Hull, n: int = 601) -> tuple[Array, Array, Array]:
+    """An n x n grid of the square, (u, s, P) with P the hull's points there."""
     g = np.linspace(0.0, 1.0, n)
     u, s = np.meshgrid(g, g, indexing="ij")
+    return u, s, hull.surface(u, s)
+
+
+def check_graph(hull: Hull, curve: Curve) -> None:
+    """Raise unless ``curve`` crosses each line of a grid across it at most once."""
+    u, s, pts = check_grid(hull)
     axis = 1 if curve.along == "u" else 0
-    flips = np.diff(level_gap(hull, curve, u, s) >= 0.0, axis=axis).sum(axis=axis)
+    flips = np.diff(curve.field(u, s, pts) - curve.level >= 0.0, axis=axis).sum(axis=axis)
     if flips.max() > 1:
-        where = g[int(np.argmax(flips))]
+        where = u[:, 0][int(np.argmax(flips))]
         raise ValueError(f"{hull.name} {curve.name}: not a graph over {curve.along} at {where:.3f}")
 
 
@@ -569,33 +576,58 @@ def locate(hull: Hull, curves: Sequence[Curve]) -> LinesPlan:
     return LinesPlan(hull, tuple(curves), pieces, nodes)
 
 
-def spread(hull: Hull, curves: Sequence[Curve], rounds: int = 60) -> list[Curve]:
+NUDGES = (1, -1, 2, -2, 3, -3, 4, -4, 0.5, -0.5, 1.5, -1.5, 2.5, -2.5)
+
+
+def shortfall(plan: LinesPlan, gap: float) -> float:
+    """How far the close node pairs of ``plan`` fall short of ``gap``, summed."""
+    return sum(gap - d for d, _, _ in plan.close_pairs(gap))
+
+
+def _trials(curves: list[Curve], i: int, nominal: float, gap: float) -> list[Curve]:
+    """Curve ``i`` at each nudge from ``nominal`` that keeps clear of the rest of its family."""
+    family = [c.level for j, c in enumerate(curves) if j != i and c.field is curves[i].field]
+    levels = [nominal + k * gap for k in NUDGES]
+    return [
+        replace(curves[i], level=v)
+        for v in levels
+        if v != curves[i].level and all(abs(v - other) > 2 * gap for other in family)
+    ]
+
+
+def spread(hull: Hull, curves: Sequence[Curve], rounds: int = 200) -> list[Curve]:
     """Nudge movable levels until no two nodes on a piece are closer than ``hull.min_gap``.
 
-    For each pair too close, the least-moved movable curve through them moves, alternately up
-    and down by growing steps of ``min_gap``. Deterministic.
+    Greedy and deterministic: for the closest pair, its movable curves try their nudges
+    (+-1 to 4 times ``min_gap`` from the nominal level) and the first trial that reduces the
+    summed shortfall is kept; if none does, the next closest pair is tried.
     """
     curves = list(curves)
     index = {c.name: i for i, c in enumerate(curves)}
     nominal = {c.name: c.level for c in curves}
-    moves = dict.fromkeys(nominal, 0)
+    gap = hull.min_gap
+    plan = locate(hull, curves)
     for _ in range(rounds):
-        close = locate(hull, curves).close_pairs(hull.min_gap)
+        close = plan.close_pairs(gap)
         if not close:
             return curves
-        moved: set[str] = set()
-        for dist, piece, names in close:
-            free = [n for n in names if n in index and curves[index[n]].movable]
-            if not free:
-                raise ValueError(f"{hull.name}: nodes on {piece} {dist:.4f} apart: {names}")
-            if moved.intersection(free):
-                continue
-            name = min(free, key=lambda n: (moves[n], n))
-            moves[name] += 1
-            k = moves[name]
-            step = hull.min_gap * ((k + 1) // 2) * (1 if k % 2 else -1)
-            curves[index[name]] = replace(curves[index[name]], level=nominal[name] + step)
-            moved.add(name)
+        now = shortfall(plan, gap)
+        for _, _, names in close:
+            found = None
+            for name in sorted(n for n in names if n in index and curves[index[n]].movable):
+                for trial in _trials(curves, index[name], nominal[name], gap):
+                    tried = [trial if c.name == name else c for c in curves]
+                    p = locate(hull, tried)
+                    if shortfall(p, gap) < now:
+                        found = (tried, p)
+                        break
+                if found:
+                    break
+            if found:
+                curves, plan = found
+                break
+        else:
+            raise ValueError(f"{hull.name}: cannot spread nodes {close[0][0]:.4f} apart: {close[0][2]}")
     raise ValueError(f"{hull.name}: could not spread the crossings in {rounds} rounds")
 
 
@@ -694,7 +726,7 @@ def numbered(prefix: str, index: float) -> str:
 
 def type_a_hull() -> Hull:
     """A 24 m hard-chine half hull: keel, chine, knuckle, sheer; vertical transom, raked stem."""
-    keel = vertex_line(lambda u: 21.0 * u, lambda u: 0.0, lambda u: 1.3 * u**5)
+    keel = vertex_line(lambda u: 20.7 * u, lambda u: 0.0, lambda u: 1.3 * u**5)
     chine = vertex_line(
         lambda u: 22.4 * u, lambda u: 2.9 * (1 - u**2.4), lambda u: 0.75 + 1.4 * u**3
     )
@@ -824,7 +856,8 @@ def type_b_hull() -> Hull:
 def type_b_curves() -> list[Curve]:
     """Chines CH1, CH2, knuckle KN1; stations every 2.5 m, waterlines 0.5 m, buttocks 1 m."""
     curves = [girth_line("CH1", 0.35), girth_line("CH2", 0.55), girth_line("KN1", 0.8)]
-    curves += [station(numbered("ST", k), 2.5 * k) for k in range(1, 40)]
+    ends = [k / 2 for k in (*range(1, 8, 2), *range(73, 80, 2))]
+    curves += [station(numbered("ST", k), 2.5 * k) for k in sorted([*range(1, 40), *ends])]
     curves += [waterline(numbered("WL", k), 0.5 * k) for k in range(1, 21)]
     curves += [buttock(numbered("BT", k), float(k)) for k in range(2, 7)]
     return curves
@@ -848,8 +881,8 @@ def c_canoe_lines() -> list[LineFn]:
         vertex_line(
             lambda u: 0.0, lambda u: 6.6 - 1.4 * (1 - u) ** 2, lambda u: 0.6 + 2.2 * (1 - u) ** 2.2
         ),
-        vertex_line(lambda u: 0.0, lambda u: 7.1 - 0.9 * (1 - u) ** 2, lambda u: 3.75 + 0.3 * (1 - u)),
-        vertex_line(lambda u: 0.0, lambda u: 7.3 - 0.6 * (1 - u) ** 2, lambda u: 5.75 + 0.2 * (1 - u)),
+        vertex_line(lambda u: 0.0, lambda u: 7.1 - 0.9 * (1 - u) ** 2, lambda u: 3.65 + 0.2 * (1 - u)),
+        vertex_line(lambda u: 0.0, lambda u: 7.3 - 0.6 * (1 - u) ** 2, lambda u: 5.7 + 0.1 * (1 - u)),
         vertex_line(
             lambda u: 0.0, lambda u: 7.4 - 0.5 * (1 - u) ** 2, lambda u: 7.25 + 0.25 * (1 - u) ** 2
         ),
@@ -907,14 +940,17 @@ def type_c_hull() -> Hull:
 
 
 def type_c_curves() -> list[Curve]:
-    """Skeg root, CH1, KN1, KN2; stations every metre, waterlines 0.5 m, buttocks 1 m."""
+    """Skeg root, CH1, KN1, KN2; stations every metre (half stations aft); waterlines and
+    buttocks every 0.25 m, clear of the heights where the chine and knuckles run level."""
 
     def skeg_root(u: Array, s: Array, p: Array) -> Array:
         return s - 0.4 * c_skeg_share(u)
 
     curves = [Curve("SKEG", "u", skeg_root, 0.0, chine=True, knuckle=True)]
     curves += [girth_line("CH1", 0.4), girth_line("KN1", 0.6), girth_line("KN2", 0.8)]
-    curves += [station(numbered("ST", k / 2), 0.5 * k) for k in range(1, 72)]
-    curves += [waterline(numbered("WL", k / 2), 0.25 * k) for k in (1, *range(2, 29, 2))]
-    curves += [buttock(numbered("BT", k), float(k)) for k in range(1, 7)]
+    aft = [0.5, 1.5, 2.5, 3.5]
+    curves += [station(numbered("ST", k), float(k)) for k in sorted([*range(1, 36), *aft])]
+    level_bands = {3, 14, 15, 16, 22, 23, 24}  # z = 0.75 (CH1 amidships), KN1 and KN2
+    curves += [waterline(numbered("WL", k), 0.25 * k) for k in range(1, 29) if k not in level_bands]
+    curves += [buttock(numbered("BT", k), 0.25 * k) for k in range(3, 21)]
     return curves

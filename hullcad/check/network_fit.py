@@ -21,8 +21,12 @@ def network_distances(faces: Faces, patches: list[Patch]) -> tuple[np.ndarray, d
     df = faces.dart_face
     best: dict[tuple[float, float, float], tuple[float, int]] = {}
     for e in faces.graph.edges:
-        near = {k for f in (int(df[2 * e.id]), int(df[2 * e.id + 1])) if f >= 0
-                for k in region_patches[f]}
+        near = {
+            k
+            for f in (int(df[2 * e.id]), int(df[2 * e.id + 1]))
+            if f >= 0
+            for k in region_patches[f]
+        }
         for p in e.points:
             key = (float(p[0]), float(p[1]), float(p[2]))
             for k in near:

@@ -77,8 +77,9 @@ def fit_interior(
     rhs.append(scale * (d @ flat - d[:, ~inner] @ fixed).T.ravel())
     if has_tangents:
         assert tangents is not None
-        step = (net.basis(tangents.u + tangents.du, tangents.v + tangents.dv)
-                - net.basis(tangents.u, tangents.v))
+        step = net.basis(tangents.u + tangents.du, tangents.v + tangents.dv) - net.basis(
+            tangents.u, tangents.v
+        )
         n = tangents.normals
         # scale each row by its step so it reads as a derivative, then weight it
         size = np.linalg.norm(step @ flat, axis=1)

@@ -31,6 +31,8 @@ SideRef = tuple[int, int, int]  # polycurve, first point, last point
 PLANE_SAMPLES = 8
 #: curves crossing at less than about 6 degrees do not define a tangent plane
 MIN_CROSSING_SINE = 0.1
+#: knot spans a patch gets at least in each direction, so that its sides can meet their planes
+MIN_SPANS = 4
 
 
 @dataclass(frozen=True, eq=False)
@@ -119,8 +121,10 @@ def _tangent_rows(
     u0, u1, v0, v1 = surface.Bounds()
     hu, hv = 1e-4 * (u1 - u0), 1e-4 * (v1 - v0)
     at = {
-        "u0": np.abs(u - u0) < 10 * hu, "u1": np.abs(u - u1) < 10 * hu,
-        "v0": np.abs(v - v0) < 10 * hv, "v1": np.abs(v - v1) < 10 * hv,
+        "u0": np.abs(u - u0) < 10 * hu,
+        "u1": np.abs(u - u1) < 10 * hu,
+        "v0": np.abs(v - v0) < 10 * hv,
+        "v1": np.abs(v - v1) < 10 * hv,
     }
     on_u = (at["u0"] | at["u1"]) & ~(at["v0"] | at["v1"])
     on_v = (at["v0"] | at["v1"]) & ~(at["u0"] | at["u1"])
@@ -130,6 +134,21 @@ def _tangent_rows(
     u = np.where(at["u0"], u0, np.where(at["u1"], u1, u))
     v = np.where(at["v0"], v0, np.where(at["v1"], v1, v))
     return TangentRows(u[keep], v[keep], du[keep], dv[keep], planes.normals[keep])
+
+
+def _at_least(surface: Geom_BSplineSurface, spans: int) -> None:
+    """Split the longest knot spans until each direction has ``spans`` (room to fit in)."""
+    for direction in ("U", "V"):
+        while True:
+            values = np.array(list(surface.UKnots() if direction == "U" else surface.VKnots()))
+            if len(values) - 1 >= spans:
+                break
+            k = int(np.argmax(np.diff(values)))
+            mid = float((values[k] + values[k + 1]) / 2)
+            if direction == "U":
+                surface.InsertUKnot(mid, 1, 0.0)
+            else:
+                surface.InsertVKnot(mid, 1, 0.0)
 
 
 def fit_patch(
@@ -145,6 +164,7 @@ def fit_patch(
     surface = coons(curves)
     if not len(interior) and planes is None:
         return surface, 0.0
+    _at_least(surface, MIN_SPANS)
     u, v, dist = project(surface, interior)
     for _ in range(rounds):
         rows = _tangent_rows(surface, planes, 1e-3 * tolerance) if planes else None
@@ -181,17 +201,9 @@ def side_planes(faces: Faces, sides: SideCurves, region: Region) -> SidePlanes:
         stops = [(d, d) for d in chain] + [(chain[-1] ^ 1, chain[-1])]
         found = []
         for dart, _along in stops:
-            node = g.tail(dart)
-            cross = [
-                c for c in faces.rotation[node]
-                if g.edges[c >> 1].curve != curve
-                and (df[c] in region.faces or df[c ^ 1] in region.faces)
-            ]
-            if not cross:
-                continue
-            n = np.cross(_tangent(sides, g, dart), _tangent(sides, g, cross[0]))
-            if np.linalg.norm(n) > MIN_CROSSING_SINE:  # nearly tangent curves give no plane
-                found.append((_param(sides, g, dart), n / np.linalg.norm(n)))
+            n = _node_normal(faces, sides, region, dart)
+            if n is not None:
+                found.append((_param(sides, g, dart), n))
         for (ta, na), (tb, nb) in zip(found[:-1], found[1:], strict=True):
             nb = nb if na @ nb >= 0 else -nb
             for f in np.linspace(0.0, 1.0, PLANE_SAMPLES, endpoint=False):
@@ -202,6 +214,32 @@ def side_planes(faces: Faces, sides: SideCurves, region: Region) -> SidePlanes:
     if not pts:
         return SidePlanes(np.zeros((0, 3)), np.zeros((0, 3)))
     return SidePlanes(np.array(pts), np.array(normals))
+
+
+def _node_normal(faces: Faces, sides: SideCurves, region: Region, dart: int) -> np.ndarray | None:
+    """The tangent plane's normal at a dart's tail: side tangent x crossing tangent.
+
+    Where the surface is smooth the crossing curve is chosen among all curves through the
+    node (the most nearly square one), so both neighbours of the side get the same plane.
+    Where it breaks (a chine, or a crossing curve with a knuckle there) only curves running
+    into this region count, with their one-sided tangent, so the crease stays sharp.
+    """
+    g = faces.graph
+    df = faces.dart_face
+    node, curve = g.tail(dart), g.edges[dart >> 1].curve
+    crossing = [c for c in faces.rotation[node] if g.edges[c >> 1].curve != curve]
+    sharp = g.edges[dart >> 1].chine or any(
+        g.edges[c >> 1].curve in g.knuckles[node] for c in crossing
+    )
+    if sharp:
+        crossing = [c for c in crossing if df[c] in region.faces or df[c ^ 1] in region.faces]
+    t_side = _tangent(sides, g, dart)
+    best, size = None, MIN_CROSSING_SINE  # nearly tangent curves give no plane
+    for c in crossing:
+        n = np.cross(t_side, _tangent(sides, g, c))
+        if np.linalg.norm(n) > size:
+            best, size = n, float(np.linalg.norm(n))
+    return None if best is None else best / size
 
 
 def _param(sides: SideCurves, g: CurveGraph, dart: int) -> float:

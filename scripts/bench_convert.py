@@ -1,0 +1,82 @@
+"""Benchmark: seconds and peak memory per conversion stage on every fixture; table and JSON.
+
+Stages: read, faces, partition, surfaces, sew, check (the report's figures), IGES, STEP.
+Memory is the process's peak resident size after each stage (it only grows), in MB.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import resource
+import tempfile
+import time
+from pathlib import Path
+
+from rich.console import Console
+from rich.table import Table
+
+from hullcad.convert import STAGES, convert, write
+from hullcad.network import read_network
+
+ROOT = Path(__file__).resolve().parent.parent
+HULLS = ("type_a", "type_a_plus", "type_b", "type_c", "wigley", "series60_cb070")
+
+
+def peak_mb() -> float:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def bench(name: str) -> dict[str, object]:
+    row: dict[str, object] = {"fixture": name}
+    t0 = time.perf_counter()
+    network = read_network(ROOT / "fixtures" / f"{name}.hcn")
+    row["read_s"] = round(time.perf_counter() - t0, 3)
+    peaks: dict[str, float] = {"read": peak_mb()}
+
+    def stage(done: str) -> None:
+        # called as each stage starts: the one before it has just finished
+        at = STAGES.index(done)
+        if at:
+            peaks[STAGES[at - 1]] = peak_mb()
+
+    result = convert(network, stage=stage)
+    peaks[STAGES[-1]] = peak_mb()
+    for key, value in result.report["seconds"].items():
+        row[f"{key}_s"] = value
+    with tempfile.TemporaryDirectory() as tmp:
+        written = write(result, iges=Path(tmp) / "h.igs", step=Path(tmp) / "h.stp")
+        peaks["write"] = peak_mb()
+    row["iges_s"], row["step_s"] = written["iges"], written["step"]
+    row["total_s"] = round(sum(v for k, v in row.items() if k.endswith("_s")), 3)  # type: ignore[misc]
+    row["peak_mb"] = round(max(peaks.values()), 1)
+    row["peak_mb_by_stage"] = {k: round(v, 1) for k, v in peaks.items()}
+    row["patches"] = result.report["patches"]
+    row["network_max_mm"] = round(result.report["network_max_mm"], 4)
+    row["max_gap_mm"] = result.report["max_gap_mm"]
+    return row
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--json", type=Path, default=ROOT / "bench-results" / "convert.json")
+    parser.add_argument("--hulls", nargs="*", default=list(HULLS))
+    args = parser.parse_args()
+    rows = [bench(name) for name in args.hulls]
+    keys = ["fixture", "patches", "read_s", *(f"{s}_s" for s in STAGES), "iges_s", "step_s",
+            "total_s", "peak_mb", "network_max_mm"]
+    table = Table(title="convert: seconds per stage and peak memory")
+    for key in keys:
+        table.add_column(key, justify="right")
+    for row in rows:
+        table.add_row(*(str(row.get(k, "")) for k in keys))
+    Console(width=200).print(table)
+    machine = f"{platform.machine()}, {platform.node()}, Python {platform.python_version()}"
+    args.json.parent.mkdir(parents=True, exist_ok=True)
+    args.json.write_text(json.dumps({"machine": machine, "rows": rows}, indent=2) + "\n")
+    print(f"machine: {machine}; JSON: {args.json}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,400 @@
+"""``hullcad check``: our own IGES/STEP read back and measured, and files damaged on purpose.
+
+Our files are converted once per module. Their G1 is still being worked on, so only the G0
+and topology figures are asserted on them (and that the G1 figures are finite); a clean tiling
+of one smooth sheet checks the pass side of the gates.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+from OCP.BRep import BRep_Builder, BRep_Tool
+from OCP.BRepAdaptor import BRepAdaptor_Surface
+from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace, BRepBuilderAPI_Transform
+from OCP.BRepLProp import BRepLProp_SLProps
+from OCP.collections import Array2_gp_Pnt
+from OCP.Geom import Geom_BSplineSurface
+from OCP.GeomAbs import GeomAbs_C2
+from OCP.GeomAPI import GeomAPI_PointsToBSplineSurface
+from OCP.gp import gp_Pnt, gp_Trsf, gp_Vec
+from OCP.TopAbs import TopAbs_REVERSED
+from OCP.TopoDS import TopoDS_Compound, TopoDS_Face, TopoDS_Shape
+
+from hullcad.check.shell import FIELDS, GATES, CheckReport, check_file, gate_failures
+from hullcad.convert import convert, write
+from hullcad.errors import HullcadError
+from hullcad.exchange import ExchangeError, faces_from_surfaces, faces_of, read_shape, write_step
+from hullcad.network import read_network
+from hullcad.surface.bspline import from_net, to_net
+
+ROOT = Path(__file__).resolve().parents[1]
+FIXTURES = ROOT / "fixtures"
+HULLS = ["series60_cb070"] + sorted(
+    p.stem for p in FIXTURES.glob("tiny*.hcn") if p.stem != "series60_cb070"
+)
+MOVE_MM = 0.05
+
+
+@dataclass(frozen=True)
+class Converted:
+    """One network converted and written: the files and the network's path."""
+
+    network: Path
+    iges: Path
+    step: Path
+    brep: Path
+
+
+@pytest.fixture(scope="module")
+def converted(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Converted]:
+    """Every hull converted once and written as IGES, STEP and BREP."""
+    out: dict[str, Converted] = {}
+    for name in HULLS:
+        folder = tmp_path_factory.mktemp(name)
+        network = FIXTURES / f"{name}.hcn"
+        files = Converted(network, folder / "hull.igs", folder / "hull.stp", folder / "hull.brep")
+        write(convert(read_network(network)), iges=files.iges, step=files.step, brep=files.brep)
+        out[name] = files
+    return out
+
+
+@pytest.fixture(scope="module")
+def reports(converted: dict[str, Converted]) -> dict[tuple[str, str], CheckReport]:
+    """check_file with the network on every hull's IGES and STEP."""
+    return {
+        (name, kind): check_file(getattr(files, kind), files.network)
+        for name, files in converted.items()
+        for kind in ("iges", "step")
+    }
+
+
+def compound(faces: list[TopoDS_Shape]) -> TopoDS_Compound:
+    """The faces in one compound."""
+    out = TopoDS_Compound()
+    builder = BRep_Builder()
+    builder.MakeCompound(out)
+    for face in faces:
+        builder.Add(out, face)
+    return out
+
+
+def read_faces(path: Path) -> list[TopoDS_Face]:
+    """The faces of a file, in mm."""
+    return faces_of(read_shape(path, "MM"))
+
+
+def centre_normal(face: TopoDS_Face) -> np.ndarray:
+    """The face's unit normal (orientation-aware) at the middle of its parameter range."""
+    s = BRepAdaptor_Surface(face)
+    u = 0.5 * (s.FirstUParameter() + s.LastUParameter())
+    v = 0.5 * (s.FirstVParameter() + s.LastVParameter())
+    n = np.array(BRepLProp_SLProps(s, u, v, 1, 1e-9).Normal().Coord())
+    return -n if face.Orientation() == TopAbs_REVERSED else n
+
+
+def moved(face: TopoDS_Face, distance: float) -> TopoDS_Shape:
+    """A copy of the face translated along its centre normal."""
+    trsf = gp_Trsf()
+    trsf.SetTranslation(gp_Vec(*map(float, distance * centre_normal(face))))
+    return BRepBuilderAPI_Transform(face, trsf, True).Shape()
+
+
+def bent(face: TopoDS_Face, fraction: float) -> TopoDS_Face:
+    """The face's surface with its interior poles pushed along the centre normal by
+    ``fraction`` of the pole net's size, boundary poles kept (so G0 holds, G1 breaks)."""
+    surface = BRep_Tool.Surface_s(face)
+    assert isinstance(surface, Geom_BSplineSurface)
+    net = to_net(surface)
+    poles = net.poles.copy()
+    size = float(np.linalg.norm(np.ptp(poles.reshape(-1, 3), axis=0)))
+    poles[1:-1, 1:-1] += fraction * size * centre_normal(face)
+    return BRepBuilderAPI_MakeFace(from_net(replace(net, poles=poles)), 1e-6).Face()
+
+
+def shared_face(path: Path) -> int:
+    """The index of a face with the most neighbours (the middle one of a strip)."""
+    from hullcad.check.shell import inspect_file
+
+    count = [0] * len(read_faces(path))
+    for edge in inspect_file(path).edges:
+        if edge.kind == "shared":
+            for f in edge.faces:
+                count[f] += 1
+    return int(np.argmax(count))
+
+
+def sheet_tiling(n: int = 3) -> list[Geom_BSplineSurface]:
+    """A smooth bicubic sheet (mm) cut into n x n patches, neighbours sharing sides exactly."""
+    grid = 9
+    points = Array2_gp_Pnt(1, grid, 1, grid)
+    for i in range(grid):
+        for j in range(grid):
+            x, y = 3000.0 * i / (grid - 1), 3000.0 * j / (grid - 1)
+            points.SetValue(i + 1, j + 1, gp_Pnt(x, y, 1e-4 * x * x + 5e-5 * y * y))
+    whole = GeomAPI_PointsToBSplineSurface(points, 3, 3, GeomAbs_C2, 1e-7).Surface()
+    u0, u1, v0, v1 = whole.Bounds()
+    us, vs = np.linspace(u0, u1, n + 1), np.linspace(v0, v1, n + 1)
+    out = []
+    for i in range(n):
+        for j in range(n):
+            piece = whole.Copy()
+            piece.Segment(float(us[i]), float(us[i + 1]), float(vs[j]), float(vs[j + 1]))
+            out.append(piece)
+    return out
+
+
+@pytest.fixture(scope="module")
+def clean(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A STEP file (mm) of the 3 x 3 tiling of a smooth sheet: passes every gate."""
+    path = tmp_path_factory.mktemp("clean") / "sheet.stp"
+    write_step(compound(faces_from_surfaces(sheet_tiling(), 1e-6)), path, "MM")
+    return path
+
+
+# ------------------------------------------------------------------------------------------
+# the report itself
+
+
+def test_report_fields_and_json() -> None:
+    values = dict.fromkeys(FIELDS[:-2], 0)
+    values.update(max_gap_mm=0.0, g1_smooth_max_deg=0.0, g1_sharp_min_deg=None)
+    report = CheckReport(**values, gate="strict", passed=True)
+    assert list(json.loads(report.to_json())) == list(FIELDS)
+    assert report.failures == []
+
+
+def test_gate_failures_name_the_criteria() -> None:
+    values = dict.fromkeys(FIELDS[:-2], 0)
+    values.update(max_gap_mm=0.005, g1_smooth_max_deg=2.0, tiny_edges=1)
+    assert [f.split()[0] for f in gate_failures(values, "strict")] == [
+        "max_gap_mm",
+        "g1_smooth_max_deg",
+    ]
+    assert [f.split()[0] for f in gate_failures(values, "pdq")] == ["tiny_edges"]
+    with pytest.raises(ValueError, match="gate"):
+        gate_failures(values, "lenient")
+    assert set(GATES) == {"strict", "pdq"}
+
+
+# ------------------------------------------------------------------------------------------
+# our files
+
+
+@pytest.mark.parametrize("kind", ["iges", "step"])
+@pytest.mark.parametrize("name", HULLS)
+def test_own_files_are_closed_where_they_should_be(
+    reports: dict[tuple[str, str], CheckReport], name: str, kind: str
+) -> None:
+    report = reports[name, kind]
+    assert report.faces > 0
+    assert report.free_edges_gaps == 0
+    assert report.free_edges_open_boundary > 0
+    assert report.max_gap_mm <= 1e-4
+    assert report.overused_edges == 0
+    assert report.brepcheck_errors == 0
+    assert report.tiny_edges == 0
+    assert report.network_max_mm is not None and report.network_max_mm <= 0.5
+    assert report.network_rms_mm is not None and report.network_rms_mm <= report.network_max_mm
+    # G1 is still being worked on: only finite, and the strict verdict consistent with it
+    assert math.isfinite(report.g1_smooth_max_deg)
+    assert math.isfinite(report.g1_smooth_p95_deg)
+    assert 0.0 <= report.g1_smooth_p95_deg <= report.g1_smooth_max_deg <= 180.0
+    assert report.g1_sharp_min_deg is None or math.isfinite(report.g1_sharp_min_deg)
+    assert report.passed == (not report.failures)
+    assert all(f.startswith("g1_smooth_max_deg") for f in report.failures)
+
+
+@pytest.mark.parametrize("name", HULLS)
+def test_iges_and_step_agree(reports: dict[tuple[str, str], CheckReport], name: str) -> None:
+    iges, step = reports[name, "iges"], reports[name, "step"]
+    for key in ("faces", "free_edges_open_boundary", "free_edges_gaps", "overused_edges"):
+        assert getattr(iges, key) == getattr(step, key)
+    assert iges.network_max_mm == pytest.approx(step.network_max_mm, abs=1e-3)
+
+
+@pytest.mark.parametrize("name", HULLS)
+def test_without_network_free_edges_are_open_boundary(
+    converted: dict[str, Converted], reports: dict[tuple[str, str], CheckReport], name: str
+) -> None:
+    report = check_file(converted[name].step)
+    assert report.free_edges_gaps == 0
+    assert report.free_edges_open_boundary == reports[name, "step"].free_edges_open_boundary
+    assert report.network_max_mm is None and report.network_rms_mm is None
+    assert report.max_gap_mm <= 1e-4
+
+
+def test_brep_is_read_in_the_network_unit(
+    converted: dict[str, Converted], reports: dict[tuple[str, str], CheckReport]
+) -> None:
+    files = converted[HULLS[0]]
+    report = check_file(files.brep, files.network)
+    step = reports[HULLS[0], "step"]
+    assert report.faces == step.faces
+    assert report.free_edges_gaps == 0
+    assert report.network_max_mm == pytest.approx(step.network_max_mm, abs=1e-3)
+
+
+# ------------------------------------------------------------------------------------------
+# damaged files
+
+
+def test_moved_patch_is_a_gap(converted: dict[str, Converted], tmp_path: Path) -> None:
+    files = converted[HULLS[0]]
+    faces = read_faces(files.step)
+    k = shared_face(files.step)
+    faces[k] = moved(faces[k], MOVE_MM)
+    path = tmp_path / "moved.stp"
+    write_step(compound(faces), path, "MM")
+    report = check_file(path, files.network)
+    assert report.free_edges_gaps > 0
+    assert 0.8 * MOVE_MM <= report.max_gap_mm <= 1.2 * MOVE_MM
+    assert not report.passed
+    assert any(f.startswith("max_gap_mm") for f in report.failures)
+    assert any(f.startswith("free_edges_gaps") for f in report.failures)
+    alone = check_file(path)  # without the network: free edges alongside each other
+    assert alone.free_edges_gaps > 0
+    assert 0.8 * MOVE_MM <= alone.max_gap_mm <= 1.2 * MOVE_MM
+
+
+def test_deleted_patch_leaves_free_edges_off_the_boundary(
+    converted: dict[str, Converted], tmp_path: Path
+) -> None:
+    files = converted[HULLS[0]]
+    faces = read_faces(files.step)
+    del faces[shared_face(files.step)]
+    path = tmp_path / "deleted.stp"
+    write_step(compound(faces), path, "MM")
+    report = check_file(path, files.network)
+    assert report.faces == len(faces)
+    assert report.free_edges_gaps > 0
+    assert not report.passed
+    assert any(f.startswith("free_edges_gaps") for f in report.failures)
+
+
+def test_bent_patch_breaks_g1(converted: dict[str, Converted], tmp_path: Path) -> None:
+    files = converted[HULLS[0]]
+    faces = read_faces(files.step)
+    k = shared_face(files.step)
+    faces[k] = bent(faces[k], 0.03)
+    path = tmp_path / "bent.stp"
+    write_step(compound(faces), path, "MM")
+    report = check_file(path, files.network)
+    assert report.free_edges_gaps == 0  # the boundary poles were kept: still G0
+    assert report.max_gap_mm <= 1e-4
+    assert report.g1_smooth_max_deg > 0.5
+    assert not report.passed
+
+
+def test_truncated_file_is_an_exchange_error(converted: dict[str, Converted], tmp_path: Path):
+    text = converted[HULLS[0]].step.read_bytes()
+    path = tmp_path / "truncated.stp"
+    path.write_bytes(text[: len(text) // 2])
+    with pytest.raises(ExchangeError, match="truncated"):
+        check_file(path)
+    assert issubclass(ExchangeError, HullcadError)
+
+
+# ------------------------------------------------------------------------------------------
+# a clean shell: the pass side of the gates, and G1 measured where it is known
+
+
+def test_clean_tiling_passes_both_gates(clean: Path) -> None:
+    for gate in ("strict", "pdq"):
+        report = check_file(clean, gate=gate)
+        assert report.passed, report.failures
+        assert report.faces == 9
+        assert report.free_edges_open_boundary == 12
+        assert report.free_edges_gaps == 0
+        assert report.g1_smooth_max_deg < 1e-3
+        assert report.g1_sharp_min_deg is None
+
+
+def test_clean_tiling_bent_fails_on_g1_only(clean: Path, tmp_path: Path) -> None:
+    faces = read_faces(clean)
+    k = shared_face(clean)
+    faces[k] = bent(faces[k], 0.03)
+    path = tmp_path / "bent.stp"
+    write_step(compound(faces), path, "MM")
+    report = check_file(path)
+    assert report.free_edges_gaps == 0
+    assert report.max_gap_mm <= 1e-4
+    assert 0.5 < report.g1_smooth_max_deg < 20.0
+    assert [f.split()[0] for f in report.failures] == ["g1_smooth_max_deg"]
+
+
+def test_clean_tiling_moved_patch_gap_is_measured(clean: Path, tmp_path: Path) -> None:
+    faces = read_faces(clean)
+    faces[4] = moved(faces[4], 0.02)  # the middle patch
+    path = tmp_path / "moved.stp"
+    write_step(compound(faces), path, "MM")
+    report = check_file(path, gate="pdq")
+    assert report.free_edges_gaps == 8  # the moved patch's 4 sides and its neighbours' 4
+    assert report.max_gap_mm == pytest.approx(0.02, rel=0.05)
+    assert not report.passed
+
+
+# ------------------------------------------------------------------------------------------
+# the command line
+
+
+def run_check(*args: str | Path) -> subprocess.CompletedProcess[str]:
+    """``python -m hullcad check ARGS``."""
+    return subprocess.run(
+        [sys.executable, "-m", "hullcad", "check", *map(str, args)],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=300,
+    )
+
+
+def test_cli_json_keys_and_exit_code(converted: dict[str, Converted]) -> None:
+    files = converted[HULLS[0]]
+    result = run_check(files.step, "--network", files.network, "--json")
+    data = json.loads(result.stdout)
+    assert list(data) == list(FIELDS)
+    assert result.returncode == (0 if data["passed"] else 4)
+    assert data["gate"] == "strict"
+    assert data["free_edges_gaps"] == 0
+
+
+def test_cli_passes_with_0_and_fails_with_4(clean: Path, tmp_path: Path) -> None:
+    picture = tmp_path / "shell.png"
+    passed = run_check(clean, "--gate", "pdq", "--plot", picture)
+    assert passed.returncode == 0, passed.stderr
+    assert "passed" in passed.stdout
+    assert picture.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    faces = read_faces(clean)
+    del faces[4]
+    holed = tmp_path / "holed.stp"
+    write_step(compound(faces), holed, "MM")
+    opened = run_check(holed, "--json")  # without a network, a hole is open boundary
+    assert opened.returncode == 0
+    assert json.loads(opened.stdout)["free_edges_open_boundary"] == 16
+    faces = read_faces(clean)
+    faces[4] = moved(faces[4], 0.02)
+    write_step(compound(faces), holed, "MM")
+    failed = run_check(holed)
+    assert failed.returncode == 4
+    assert "free_edges_gaps" in failed.stdout
+
+
+def test_cli_unreadable_input_exits_2_with_one_line(
+    converted: dict[str, Converted], tmp_path: Path
+) -> None:
+    text = converted[HULLS[0]].step.read_bytes()
+    path = tmp_path / "truncated.stp"
+    path.write_bytes(text[: len(text) // 2])
+    result = run_check(path, "--network", converted[HULLS[0]].network)
+    assert result.returncode == 2
+    assert result.stdout == ""
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and "truncated" in lines[0]

@@ -1,0 +1,107 @@
+"""Regions to B-spline patches, a sewn shell, IGES and STEP: exact shared sides, the
+designer's points on the surface, every patch one face, files that read back."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hullcad.check.locate import locate
+from hullcad.convert import Conversion, convert, write
+from hullcad.exchange import faces_of as shape_faces
+from hullcad.exchange import read_names, read_shape
+from hullcad.network import read_network
+from hullcad.surface.curves import SideCurves, sample
+from hullcad.surface.patch import snapped
+
+FIXTURES = Path(__file__).parent.parent / "fixtures"
+
+
+@pytest.fixture(scope="module")
+def series60() -> Conversion:
+    return convert(read_network(FIXTURES / "series60_cb070.hcn"))
+
+
+def test_sides_are_exactly_the_designers_curves(series60: Conversion) -> None:
+    sides = SideCurves(snapped(series60.faces.graph))
+    for patch in series60.patches:
+        for ref in patch.sides:
+            for p in sample(sides.side(*ref), 25):
+                assert locate(patch.surface, p)[0] < 1e-9
+
+
+def test_shell_is_watertight_and_valid(series60: Conversion) -> None:
+    report = series60.report
+    assert report["is_shell"] and report["valid"]
+    assert report["shell_faces"] == report["patches"] == len(series60.patches)
+    assert report["multiple_edges"] == 0
+    assert report["max_gap_mm"] < 1e-4
+    # the designer's points, boundary and interior, lie on the shell
+    assert report["network_max_mm"] <= 0.5
+    assert all(p["network_max_mm"] <= 0.5 for p in report["per_patch"])
+
+
+def test_free_edges_lie_on_the_open_boundary(series60: Conversion) -> None:
+    from hullcad.exchange import free_edges
+    from OCP.BRepAdaptor import BRepAdaptor_Curve
+
+    g = series60.faces.graph
+    sides = SideCurves(snapped(g))
+    boundary = np.concatenate(
+        [sample(sides.side(g.edges[d >> 1].curve, g.edges[d >> 1].first,
+                           g.edges[d >> 1].last), 60)
+         for loop in series60.faces.boundaries for d in loop]
+    )
+    from scipy.spatial import cKDTree
+
+    tree = cKDTree(boundary)
+    scale = float(np.ptp(boundary, axis=0).max())
+    for edge in free_edges(series60.shape):
+        curve = BRepAdaptor_Curve(edge)
+        for t in np.linspace(curve.FirstParameter(), curve.LastParameter(), 5):
+            p = curve.Value(float(t))
+            assert tree.query([p.X(), p.Y(), p.Z()])[0] < 1e-3 * scale
+
+
+def test_files_read_back(series60: Conversion, tmp_path: Path) -> None:
+    iges, step, ap242 = tmp_path / "h.igs", tmp_path / "h.stp", tmp_path / "h242.stp"
+    write(series60, iges=iges, step=step, report=tmp_path / "r.json")
+    write(series60, step=ap242, ap242=True)
+    for path in (iges, step, ap242):
+        shape = read_shape(path, "M")
+        assert len(shape_faces(shape)) == len(series60.patches)
+    assert sorted(read_names(step)) == sorted(p.name for p in series60.patches)
+    assert "AP242" in ap242.read_text()[:2000] or "ap242" in ap242.read_text()[:2000].lower()
+    assert (tmp_path / "r.json").read_text().startswith("{")
+
+
+def test_mirror_doubles_the_shell() -> None:
+    half = convert(read_network(FIXTURES / "series60_cb070.hcn"))
+    both = convert(read_network(FIXTURES / "series60_cb070.hcn"), mirror=True)
+    assert both.report["shell_faces"] == 2 * half.report["shell_faces"]
+    assert both.report["is_shell"]
+
+
+@pytest.mark.parametrize("triangles", ["split", "degenerate"])
+def test_split_layout_converts(triangles: str) -> None:
+    result = convert(read_network(FIXTURES / "series60_cb070.hcn"), "split",
+                     triangles=triangles)  # type: ignore[arg-type]
+    # two triangles at the ends of the flat bottom: 3 quads each, or one degenerate quad
+    expected = 94 + (6 if triangles == "split" else 2)
+    assert result.report["patches"] == expected == result.partition.patches
+    assert result.report["is_shell"] and result.report["multiple_edges"] == 0
+    assert result.report["max_gap_mm"] < 1e-4
+    assert result.report["network_max_mm"] <= 0.5
+
+
+def test_same_input_same_geometry() -> None:
+    a = convert(read_network(FIXTURES / "series60_cb070.hcn"))
+    b = convert(read_network(FIXTURES / "series60_cb070.hcn"))
+    for p, q in zip(a.patches, b.patches, strict=True):
+        assert p.name == q.name
+        assert p.surface.NbUPoles() == q.surface.NbUPoles()
+        for i in range(1, p.surface.NbUPoles() + 1):
+            for j in range(1, p.surface.NbVPoles() + 1):
+                assert p.surface.Pole(i, j).IsEqual(q.surface.Pole(i, j), 0.0)
