@@ -192,7 +192,6 @@ def side_planes(faces: Faces, sides: SideCurves, region: Region) -> SidePlanes:
     sharp), at every node of the side, blended in between. Neighbours across a smooth side
     get the same planes, since the crossing curves are smooth there."""
     g = faces.graph
-    df = faces.dart_face
     pts, normals = [], []
     for chain in region.sides:
         curve = g.edges[chain[0] >> 1].curve
