@@ -73,7 +73,7 @@ def test_ga_and_joint_give_valid_layouts(seed: int) -> None:
 
 def best_in_model(faces: Faces) -> int:
     """Fewest patches over every choice of removable edges whose regions are single faces
-    or three- or four-sided disks (the exact method's model), by brute force."""
+    or disks of three to five sides (the exact method's model), by brute force."""
     units = [frozenset([f.id]) for f in faces.faces]
     genes = edge_genes(faces, units)
     best = sum(patch_cost(f.sides) for f in faces.faces)
@@ -95,7 +95,7 @@ def best_in_model(faces: Faces) -> int:
         cost = 0
         for members in groups.values():
             region = region_of(faces, members)
-            if region is None or (len(members) > 1 and region.side_count not in (3, 4)):
+            if region is None or (len(members) > 1 and region.side_count not in (3, 4, 5)):
                 break
             cost += region.cost()
         else:

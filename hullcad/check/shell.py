@@ -78,6 +78,8 @@ SAMPLE_STEP = 0.01
 MAX_EDGE_SAMPLES = 200
 #: grid of samples per face (each way) for choosing candidate faces near a network point
 FACE_GRID = 10
+#: a network point this close to a face is on it: no other face is tried
+LOCATED_MM = 1e-6
 #: samples per curve in a :class:`CurveIndex`
 CURVE_SAMPLES = 64
 #: a shell edge lies along a network edge when their unit tangents agree this well
@@ -478,17 +480,22 @@ def _face_grid(face: TopoDS_Face) -> tuple[np.ndarray, float]:
 def network_distances(faces: list[TopoDS_Face], points: np.ndarray) -> np.ndarray:
     """Distance (mm) of each point to the nearest face, located on the faces' surfaces.
 
-    A face is a candidate for a point when its nearest grid sample is within the nearest
-    grid sample of any face plus the face's grid step.
+    Faces are tried nearest grid sample first; a face whose nearest sample is further than
+    its grid step beyond the best distance so far cannot be nearer, nor can any face once a
+    point is found on a face (within LOCATED_MM).
     """
     grids = [_face_grid(f) for f in faces]
     near = np.array([cKDTree(g).query(points)[0] for g, _ in grids])
     steps = np.array([step for _, step in grids])
-    candidate = near <= near.min(axis=0) + steps[:, None]
     surfaces = [_bspline(f) for f in faces]
     out = np.empty(len(points))
     for i, p in enumerate(points):
-        out[i] = min(locate(surfaces[k], p)[0] for k in np.flatnonzero(candidate[:, i]))
+        best = np.inf
+        for k in np.argsort(near[:, i]):
+            if near[k, i] - steps[k] > best or best <= LOCATED_MM:
+                break
+            best = min(best, locate(surfaces[k], p)[0])
+        out[i] = best
     return out
 
 

@@ -1,10 +1,10 @@
-"""Candidate regions as loops of polycurve pieces: every three- and four-sided loop of a domain.
+"""Candidate regions as loops of polycurve pieces: every loop of three to five sides in a domain.
 
 A four-sided region's boundary is four *sides*, each a knuckle-free run of one polycurve
 inside the domain, consecutive sides meeting at a corner. So within a domain the polycurves
 are cut into *chains* (maximal knuckle-free runs of domain edges) and every loop of chains
 ``A -> B -> C -> D`` that meet pairwise is a candidate: corners ``A∩B, B∩C, C∩D, D∩A``.
-Triangles are loops ``A -> B -> C``. What a loop holds is summed from dart potentials
+Triangles are loops ``A -> B -> C``, pentagons ``A -> B -> C -> D -> E``. What a loop holds is summed from dart potentials
 (:mod:`potential`) in O(1): with ``P`` the prefix sums along each chain, a side from
 position i to j holds ``P[j] - P[i]``.
 
@@ -81,12 +81,16 @@ def build_chains(faces: Faces, domain_of_face: np.ndarray) -> Chains:
     )
 
 
+#: the most sides a candidate loop has
+SIDES = 5
+
+
 @dataclass(frozen=True, eq=False)
 class Loops:
-    """Candidate loops: per loop its domain, sides (count 3 or 4) and chain positions.
+    """Candidate loops: per loop its domain, sides (count 3 to 5) and chain positions.
 
     ``ends[i]`` holds (start, end) global positions of the loop's sides in walking order;
-    a triangle's fourth side is empty (start == end).
+    unused sides are empty (start == end).
     """
 
     domain: np.ndarray
@@ -99,12 +103,12 @@ class Loops:
 
     def sums(self, prefix: np.ndarray) -> np.ndarray:
         """What each loop holds on its left, for prefix sums of a potential."""
-        p = prefix[self.ends]  # (n, 4, 2, ...)
+        p = prefix[self.ends]  # (n, SIDES, 2, ...)
         return (p[:, :, 1] - p[:, :, 0]).sum(axis=1)
 
 
 def enumerate_loops(chains: Chains) -> Loops:
-    """Every three- and four-sided loop of chains within each domain."""
+    """Every three-, four- and five-sided loop of chains within each domain."""
     meets: dict[int, dict[int, list[tuple[int, int]]]] = defaultdict(lambda: defaultdict(list))
     by_node: dict[tuple[int, int], list[tuple[int, int]]] = defaultdict(list)
     for k, nodes in enumerate(chains.nodes):
@@ -145,13 +149,16 @@ def enumerate_loops(chains: Chains) -> Loops:
                     out_chains,
                     out_ends,
                 )
+            if rows:
+                _pentagons(meets, np.array(rows), a, c, off, chains.domain[a], out_domain,
+                           out_sides, out_chains, out_ends)
             if c in meets[a]:
                 _triangles(
                     meets, a, c, off, chains.domain[a], out_domain, out_sides, out_chains, out_ends
                 )
     if not out_domain:
         empty = np.zeros(0, dtype=int)
-        return Loops(empty, empty, np.zeros((0, 4), int), np.zeros((0, 4, 2), int))
+        return Loops(empty, empty, np.zeros((0, SIDES), int), np.zeros((0, SIDES, 2), int))
     return Loops(
         domain=np.concatenate(out_domain),
         sides=np.concatenate(out_sides),
@@ -182,14 +189,15 @@ def _quads(
     n = len(i)
     if not n:
         return
-    ends = np.empty((n, 4, 2), dtype=int)
+    ends = np.empty((n, SIDES, 2), dtype=int)
     ends[:, 0] = np.stack([off[a] + pa[j], off[a] + pa[i]], axis=1)  # A: D-corner to B-corner
     ends[:, 1] = np.stack([off[b[i]] + pba[i], off[b[i]] + pbc[i]], axis=1)  # B: A to C
     ends[:, 2] = np.stack([off[c] + pc[i], off[c] + pc[j]], axis=1)  # C: B-corner to D-corner
     ends[:, 3] = np.stack([off[b[j]] + pbc[j], off[b[j]] + pba[j]], axis=1)  # D: C to A
+    ends[:, 4] = ends[:, 3, 1:2].repeat(2, axis=1)  # no fifth side
     out_domain.append(np.full(n, domain))
     out_sides.append(np.full(n, 4))
-    out_chains.append(np.stack([np.full(n, a), b[i], np.full(n, c), b[j]], axis=1))
+    out_chains.append(np.stack([np.full(n, a), b[i], np.full(n, c), b[j], np.full(n, -1)], axis=1))
     out_ends.append(ends)
 
 
@@ -218,12 +226,69 @@ def _triangles(
         return
     b, pap, pcp, pa, pba, pc, pbc = np.array(rows).T
     n = len(b)
-    ends = np.empty((n, 4, 2), dtype=int)
+    ends = np.empty((n, SIDES, 2), dtype=int)
     ends[:, 0] = np.stack([off[a] + pap, off[a] + pa], axis=1)
     ends[:, 1] = np.stack([off[b] + pba, off[b] + pbc], axis=1)
     ends[:, 2] = np.stack([off[c] + pc, off[c] + pcp], axis=1)
-    ends[:, 3] = ends[:, 2, 1:2].repeat(2, axis=1)  # empty fourth side
+    ends[:, 3] = ends[:, 2, 1:2].repeat(2, axis=1)  # empty fourth and fifth sides
+    ends[:, 4] = ends[:, 3]
+    none = np.full(n, -1)
     out_domain.append(np.full(n, domain))
     out_sides.append(np.full(n, 3))
-    out_chains.append(np.stack([np.full(n, a), b, np.full(n, c), np.full(n, -1)], axis=1))
+    out_chains.append(np.stack([np.full(n, a), b, np.full(n, c), none, none], axis=1))
+    out_ends.append(ends)
+
+
+def _pentagons(
+    meets: dict,  # type: ignore[type-arg]
+    rows: np.ndarray,
+    a: int,
+    c: int,
+    off: np.ndarray,
+    domain: int,
+    out_domain: list,  # type: ignore[type-arg]
+    out_sides: list,  # type: ignore[type-arg]
+    out_chains: list,  # type: ignore[type-arg]
+    out_ends: list,  # type: ignore[type-arg]
+) -> None:
+    """Loops A(e -> b) B(a -> c) C(b -> d) D(c -> e) E(d -> a): a row B between A and C (as
+    for quads) and a two-sided path D, E from C back to A. A is the smallest chain and B < E,
+    so each loop is made once."""
+    paths = []
+    for d in meets[c]:
+        if d in (a, c) or d < a:
+            continue
+        for e in set(meets[d]) & set(meets[a]):
+            if e in (a, c, d) or e < a:
+                continue
+            for pcd, pdc in meets[c][d]:
+                for pde, ped in meets[d][e]:
+                    if pde == pdc:
+                        continue
+                    for pea, pae in meets[e][a]:
+                        if pea != ped:
+                            paths.append((d, e, pcd, pdc, pde, ped, pea, pae))
+    if not paths:
+        return
+    rows = rows[rows[:, 0] > a]
+    b, pab, pba, pcb, pbc = rows.T
+    d, e, pcd, pdc, pde, ped, pea, pae = np.array(paths).T
+    i, j = np.meshgrid(np.arange(len(rows)), np.arange(len(paths)), indexing="ij")
+    i, j = i.ravel(), j.ravel()
+    keep = (
+        (b[i] != d[j]) & (b[i] < e[j]) & (pab[i] != pae[j]) & (pcb[i] != pcd[j])
+    )
+    i, j = i[keep], j[keep]
+    n = len(i)
+    if not n:
+        return
+    ends = np.empty((n, SIDES, 2), dtype=int)
+    ends[:, 0] = np.stack([off[a] + pae[j], off[a] + pab[i]], axis=1)
+    ends[:, 1] = np.stack([off[b[i]] + pba[i], off[b[i]] + pbc[i]], axis=1)
+    ends[:, 2] = np.stack([off[c] + pcb[i], off[c] + pcd[j]], axis=1)
+    ends[:, 3] = np.stack([off[d[j]] + pdc[j], off[d[j]] + pde[j]], axis=1)
+    ends[:, 4] = np.stack([off[e[j]] + ped[j], off[e[j]] + pea[j]], axis=1)
+    out_domain.append(np.full(n, domain))
+    out_sides.append(np.full(n, 5))
+    out_chains.append(np.stack([np.full(n, a), b[i], np.full(n, c), d[j], e[j]], axis=1))
     out_ends.append(ends)
