@@ -44,15 +44,20 @@ def test_shell_is_watertight_and_valid(series60: Conversion) -> None:
 
 
 def test_free_edges_lie_on_the_open_boundary(series60: Conversion) -> None:
-    from hullcad.exchange import free_edges
     from OCP.BRepAdaptor import BRepAdaptor_Curve
+
+    from hullcad.exchange import free_edges
 
     g = series60.faces.graph
     sides = SideCurves(snapped(g))
     boundary = np.concatenate(
-        [sample(sides.side(g.edges[d >> 1].curve, g.edges[d >> 1].first,
-                           g.edges[d >> 1].last), 60)
-         for loop in series60.faces.boundaries for d in loop]
+        [
+            sample(
+                sides.side(g.edges[d >> 1].curve, g.edges[d >> 1].first, g.edges[d >> 1].last), 60
+            )
+            for loop in series60.faces.boundaries
+            for d in loop
+        ]
     )
     from scipy.spatial import cKDTree
 
@@ -86,8 +91,7 @@ def test_mirror_doubles_the_shell() -> None:
 
 @pytest.mark.parametrize("triangles", ["split", "degenerate"])
 def test_split_layout_converts(triangles: str) -> None:
-    result = convert(read_network(FIXTURES / "series60_cb070.hcn"), "split",
-                     triangles=triangles)  # type: ignore[arg-type]
+    result = convert(read_network(FIXTURES / "series60_cb070.hcn"), "split", triangles=triangles)  # type: ignore[arg-type]
     # two triangles at the ends of the flat bottom: 3 quads each, or one degenerate quad
     expected = 94 + (6 if triangles == "split" else 2)
     assert result.report["patches"] == expected == result.partition.patches

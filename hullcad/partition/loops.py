@@ -4,8 +4,8 @@ A four-sided region's boundary is four *sides*, each a knuckle-free run of one p
 inside the domain, consecutive sides meeting at a corner. So within a domain the polycurves
 are cut into *chains* (maximal knuckle-free runs of domain edges) and every loop of chains
 ``A -> B -> C -> D`` that meet pairwise is a candidate: corners ``A∩B, B∩C, C∩D, D∩A``.
-Triangles are loops ``A -> B -> C``, pentagons ``A -> B -> C -> D -> E``. What a loop holds is summed from dart potentials
-(:mod:`potential`) in O(1): with ``P`` the prefix sums along each chain, a side from
+Triangles are loops ``A -> B -> C``, pentagons ``A -> B -> C -> D -> E``. What a loop holds
+is summed from dart potentials (:mod:`potential`) in O(1): with ``P`` the prefix sums along each chain, a side from
 position i to j holds ``P[j] - P[i]``.
 
 Not enumerated: loops whose opposite sides lie on one chain or that use one chain twice.
@@ -150,8 +150,18 @@ def enumerate_loops(chains: Chains) -> Loops:
                     out_ends,
                 )
             if rows:
-                _pentagons(meets, np.array(rows), a, c, off, chains.domain[a], out_domain,
-                           out_sides, out_chains, out_ends)
+                _pentagons(
+                    meets,
+                    np.array(rows),
+                    a,
+                    c,
+                    off,
+                    chains.domain[a],
+                    out_domain,
+                    out_sides,
+                    out_chains,
+                    out_ends,
+                )
             if c in meets[a]:
                 _triangles(
                     meets, a, c, off, chains.domain[a], out_domain, out_sides, out_chains, out_ends
@@ -275,9 +285,7 @@ def _pentagons(
     d, e, pcd, pdc, pde, ped, pea, pae = np.array(paths).T
     i, j = np.meshgrid(np.arange(len(rows)), np.arange(len(paths)), indexing="ij")
     i, j = i.ravel(), j.ravel()
-    keep = (
-        (b[i] != d[j]) & (b[i] < e[j]) & (pab[i] != pae[j]) & (pcb[i] != pcd[j])
-    )
+    keep = (b[i] != d[j]) & (b[i] < e[j]) & (pab[i] != pae[j]) & (pcb[i] != pcd[j])
     i, j = i[keep], j[keep]
     n = len(i)
     if not n:
