@@ -4,11 +4,11 @@ The problem splits into domains fenced by chines and the open boundary. In each,
 is covered by exactly one region; a region is a single face (costing what splitting it
 costs) or a loop of three to five polycurve pieces (:mod:`loops`). Merged regions of six or
 more sides are not candidates: ``optimal`` and ``lower_bound`` are proven within this model.
-The LP relaxation is solved by column generation with HiGHS: every candidate is priced at once from the duals
-through dart potentials (:mod:`potential`), so the LP optimum is over all candidates and
-its value is a proven lower bound. The MIP over the generated columns gives a layout; when
-it is above the bound, every candidate whose reduced cost could still improve it is added
-and the MIP solved again, which proves optimality (reduced-cost argument).
+The LP relaxation is solved by column generation with HiGHS: every candidate is priced at
+once from the duals through dart potentials (:mod:`potential`), so the LP optimum is over
+all candidates and its value is a proven lower bound. The MIP over the generated columns
+gives a layout; when it is above the bound, every candidate whose reduced cost could still
+improve it is added and the MIP solved again, which proves optimality (reduced costs).
 """
 
 from __future__ import annotations

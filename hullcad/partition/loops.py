@@ -1,12 +1,12 @@
-"""Candidate regions as loops of polycurve pieces: every loop of three to five sides in a domain.
+"""Candidate regions as loops of polycurve pieces: every loop of three to five sides.
 
 A four-sided region's boundary is four *sides*, each a knuckle-free run of one polycurve
 inside the domain, consecutive sides meeting at a corner. So within a domain the polycurves
 are cut into *chains* (maximal knuckle-free runs of domain edges) and every loop of chains
 ``A -> B -> C -> D`` that meet pairwise is a candidate: corners ``A∩B, B∩C, C∩D, D∩A``.
-Triangles are loops ``A -> B -> C``, pentagons ``A -> B -> C -> D -> E``. What a loop holds
-is summed from dart potentials (:mod:`potential`) in O(1): with ``P`` the prefix sums along each chain, a side from
-position i to j holds ``P[j] - P[i]``.
+Triangles are loops ``A -> B -> C``, pentagons ``A -> B -> C -> D -> E``. What a loop
+holds is summed from dart potentials (:mod:`potential`) in O(1): with ``P`` the prefix sums
+along each chain, a side from position i to j holds ``P[j] - P[i]``.
 
 Not enumerated: loops whose opposite sides lie on one chain or that use one chain twice.
 """
