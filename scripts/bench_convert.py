@@ -64,8 +64,17 @@ def main() -> None:
     parser.add_argument("--hulls", nargs="*", default=list(HULLS))
     args = parser.parse_args()
     rows = [bench(name) for name in args.hulls]
-    keys = ["fixture", "patches", "read_s", *(f"{s}_s" for s in STAGES), "iges_s", "step_s",
-            "total_s", "peak_mb", "network_max_mm"]
+    keys = [
+        "fixture",
+        "patches",
+        "read_s",
+        *(f"{s}_s" for s in STAGES),
+        "iges_s",
+        "step_s",
+        "total_s",
+        "peak_mb",
+        "network_max_mm",
+    ]
     table = Table(title="convert: seconds per stage and peak memory")
     for key in keys:
         table.add_column(key, justify="right")

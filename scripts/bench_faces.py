@@ -52,7 +52,9 @@ def main() -> None:
     for row in rows:
         table.add_row(*(str(v) for v in row.values()))
     Console(width=200).print(table)
-    machine = f"{platform.machine()}, {platform.processor() or 'cpu'}, Python {platform.python_version()}"
+    machine = (
+        f"{platform.machine()}, {platform.processor() or 'cpu'}, Python {platform.python_version()}"
+    )
     args.json.parent.mkdir(parents=True, exist_ok=True)
     args.json.write_text(json.dumps({"machine": machine, "rows": rows}, indent=2) + "\n")
     print(f"machine: {machine}; JSON: {args.json}")

@@ -37,7 +37,9 @@ def run(name: str, methods: set[str]) -> list[dict[str, object]]:
         if method not in methods:
             continue
         result = partition(faces, method, **options)  # type: ignore[arg-type]
-        label = method + (f" seed {options['seed']}" if method == "recursive" and "seed" in options else "")
+        label = method + (
+            f" seed {options['seed']}" if method == "recursive" and "seed" in options else ""
+        )
         rows.append(
             {
                 "fixture": name,
@@ -64,8 +66,19 @@ def main() -> None:
     args = parser.parse_args()
     rows = [r for name in args.hulls for r in run(name, set(args.methods))]
     table = Table(title="partition: every method on every fixture")
-    keys = ["fixture", "method", "faces", "regions", "patches", "decrease_pct", "seconds",
-            "lower_bound", "optimal", "patch_ratio", "time_ratio"]
+    keys = [
+        "fixture",
+        "method",
+        "faces",
+        "regions",
+        "patches",
+        "decrease_pct",
+        "seconds",
+        "lower_bound",
+        "optimal",
+        "patch_ratio",
+        "time_ratio",
+    ]
     for key in keys:
         table.add_column(key, justify="right")
     for row in rows:

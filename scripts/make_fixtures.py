@@ -23,6 +23,7 @@ from __future__ import annotations
 import argparse
 import shutil
 import sys
+import textwrap
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 from functools import cache
@@ -95,7 +96,7 @@ def ramp(r: Array) -> Array:
     return r**3 * (10.0 - 15.0 * r + 6.0 * r**2)
 
 
-def plan(u: Array, fullness: float) -> Array:
+def plan_form(u: Array, fullness: float) -> Array:
     """A plan-form shape, 0 at both ends and 1 amidships, fuller for larger ``fullness``."""
     w = 4.0 * u * (1.0 - u)
     return w * (1.0 + fullness - fullness * w)
@@ -220,6 +221,8 @@ def _secant(f: Callable[[float], float], a: float, b: float) -> float:
         return b
     x0, f0, x1, f1 = a, fa, b, fb
     for _ in range(12):
+        if f1 == f0:
+            break
         x = x1 - f1 * (x1 - x0) / (f1 - f0)
         if not a < x < b:
             break
@@ -304,7 +307,9 @@ def trace(hull: Hull, curve: Curve) -> tuple[Trace, ...]:
     lo = level_gap(hull, curve, *uv(curve, GRID, np.zeros_like(GRID)))
     hi = level_gap(hull, curve, *uv(curve, GRID, np.ones_like(GRID)))
     runs = _runs((lo <= 0.0) & (hi >= 0.0))
-    cross, own = (("u0", "u1"), ("s0", "s1")) if curve.along == "s" else (("s0", "s1"), ("u0", "u1"))
+    cross, own = (
+        (("u0", "u1"), ("s0", "s1")) if curve.along == "s" else (("s0", "s1"), ("u0", "u1"))
+    )
     out = []
     for k, (i, j) in enumerate(runs):
         p, q = list(GRID[i : j + 1]), list(solve_other(hull, curve, GRID[i : j + 1]))
@@ -329,25 +334,6 @@ def trace(hull: Hull, curve: Curve) -> tuple[Trace, ...]:
     return tuple(out)
 
 
-def _newton(hull: Hull, a: Curve, b: Curve, u: float, s: float) -> tuple[float, float] | None:
-    """Both level sets solved at once from (u, s); None when Newton does not settle nearby."""
-    h = 1e-7
-    x = np.array([u, s])
-    for _ in range(30):
-        us = x + np.array([[0.0, 0.0], [h, 0.0], [0.0, h]])
-        f = np.array([level_gap(hull, c, us[:, 0], us[:, 1]) for c in (a, b)])
-        try:
-            step = np.linalg.solve((f[:, 1:] - f[:, :1]) / h, -f[:, 0])
-        except np.linalg.LinAlgError:
-            return None
-        x = x + step
-        if not np.all(np.isfinite(x)) or np.abs(x - [u, s]).max() > 0.01:
-            return None
-        if np.abs(step).max() < 1e-15:
-            break
-    return float(x[0]), float(x[1])
-
-
 def _nested_root(hull: Hull, a: Curve, b: Curve, u0: float, u1: float) -> tuple[float, float]:
     """The crossing of longitudinal ``a`` with ``b`` for u in [u0, u1], by brentq along a."""
 
@@ -361,6 +347,33 @@ def _nested_root(hull: Hull, a: Curve, b: Curve, u0: float, u1: float) -> tuple[
     return float(u), float(solve_other(hull, a, np.array([u]))[0])
 
 
+def newton(
+    hull: Hull, a: Curve, field_b: Field, levels: Array, u: Array | float, s: Array | float
+) -> tuple[Array, Array, Array]:
+    """Newton on crossings of ``a`` with the level sets ``field_b == levels[i]`` at once, from
+    (u[i], s[i]); the solved u, s and which settled nearby."""
+    h = 1e-7
+    u, s = np.atleast_1d(np.asarray(u, dtype=float)), np.atleast_1d(np.asarray(s, dtype=float))
+    u0, s0 = u.copy(), s.copy()
+    settled = np.zeros(len(u), dtype=bool)
+    for _ in range(30):
+        uu = np.stack([u, u + h, u], axis=-1)
+        ss = np.stack([s, s, s + h], axis=-1)
+        pts = hull.surface(uu, ss)
+        fa = a.field(uu, ss, pts) - a.level
+        fb = field_b(uu, ss, pts) - levels[:, None]
+        j = np.stack([fa[:, 1:] - fa[:, :1], fb[:, 1:] - fb[:, :1]], axis=1) / h
+        det = j[:, 0, 0] * j[:, 1, 1] - j[:, 0, 1] * j[:, 1, 0]
+        du = (-fa[:, 0] * j[:, 1, 1] + fb[:, 0] * j[:, 0, 1]) / det
+        ds = (-fb[:, 0] * j[:, 0, 0] + fa[:, 0] * j[:, 1, 0]) / det
+        u, s = u + du, s + ds
+        settled = np.maximum(np.abs(du), np.abs(ds)) < 1e-13
+        if (np.maximum(np.abs(du), np.abs(ds)) < 1e-16).all():
+            break
+    near = np.maximum(np.abs(u - u0), np.abs(s - s0)) < 0.01
+    return u, s, settled & near & np.isfinite(u) & np.isfinite(s)
+
+
 def solve_crossing(
     hull: Hull, a: Curve, b: Curve, lo: tuple[float, float, float], hi: tuple[float, float, float]
 ) -> tuple[float, float]:
@@ -372,9 +385,9 @@ def solve_crossing(
         u = _secant(lambda t: float(level_gap(hull, other, t, s)), u0, u1)
         return float(u), s
     t = g0 / (g0 - g1)
-    found = _newton(hull, a, b, u0 + t * (u1 - u0), s0 + t * (s1 - s0))
-    if found is not None and u0 - 1e-9 <= found[0] <= u1 + 1e-9:
-        return found
+    u, s, ok = newton(hull, a, b.field, np.array([b.level]), u0 + t * (u1 - u0), s0 + t * (s1 - s0))
+    if ok[0] and u0 - 1e-9 <= u[0] <= u1 + 1e-9:
+        return float(u[0]), float(s[0])
     return _nested_root(hull, a, b, u0, u1)
 
 
@@ -410,38 +423,16 @@ def pair_crossings(hull: Hull, a: Curve, b: Curve) -> tuple[Crossing, ...]:
             s = _other_at(hull, a, pa, u)
             g = s - _other_at(hull, b, pb, u)
             for k in _flips(g):
-                cu, cs = solve_crossing(hull, a, b, (u[k], s[k], g[k]), (u[k + 1], s[k + 1], g[k + 1]))
+                cu, cs = solve_crossing(
+                    hull, a, b, (u[k], s[k], g[k]), (u[k + 1], s[k + 1], g[k + 1])
+                )
                 found.append((pa.name, pb.name, cu, cs))
     return tuple(found)
 
 
-def _batch_newton(hull: Hull, a: Curve, bs: list[Curve], u: Array, s: Array) -> tuple[Array, ...]:
-    """Newton on many crossings at once: ``a`` with ``bs[i]`` from (u[i], s[i]); and which settled."""
-    h = 1e-7
-    u0, s0 = u.copy(), s.copy()
-    levels = np.array([b.level for b in bs])
-    settled = np.zeros(len(u), dtype=bool)
-    for _ in range(30):
-        uu = np.stack([u, u + h, u], axis=-1)
-        ss = np.stack([s, s, s + h], axis=-1)
-        pts = hull.surface(uu, ss)
-        fa = a.field(uu, ss, pts) - a.level
-        fb = bs[0].field(uu, ss, pts) - levels[:, None]
-        j = np.stack([fa[:, 1:] - fa[:, :1], fb[:, 1:] - fb[:, :1]], axis=1) / h
-        det = j[:, 0, 0] * j[:, 1, 1] - j[:, 0, 1] * j[:, 1, 0]
-        du = (-fa[:, 0] * j[:, 1, 1] + fb[:, 0] * j[:, 0, 1]) / det
-        ds = (-fb[:, 0] * j[:, 0, 0] + fa[:, 0] * j[:, 1, 0]) / det
-        u, s = u + du, s + ds
-        settled = np.maximum(np.abs(du), np.abs(ds)) < 1e-15
-        if settled.all():
-            break
-    near = np.maximum(np.abs(u - u0), np.abs(s - s0)) < 0.01
-    return u, s, settled & near & np.isfinite(u) & np.isfinite(s)
-
-
 @cache
 def station_crossings(hull: Hull, a: Curve, bs: tuple[Curve, ...]) -> tuple[Crossing, ...]:
-    """Where longitudinal ``a`` crosses the transverse curves ``bs`` (one field), batched."""
+    """Where longitudinal ``a`` crosses the transverse curves ``bs`` (of one field), batched."""
     found = []
     for pa in trace(hull, a):
         pts = hull.surface(pa.p, pa.q)
@@ -458,7 +449,8 @@ def station_crossings(hull: Hull, a: Curve, bs: tuple[Curve, ...]) -> tuple[Cros
         if a.fixed:
             settled = np.zeros(len(u), dtype=bool)
         else:
-            u, s, settled = _batch_newton(hull, a, [br[0] for br in brackets], u, s)
+            levels = np.array([br[0].level for br in brackets])
+            u, s, settled = newton(hull, a, bs[0].field, levels, u, s)
             settled &= (u >= pa.p[k] - 1e-9) & (u <= pa.p[k + 1] + 1e-9)
         for i, (b, kk, g0, g1) in enumerate(brackets):
             cu, cs = float(u[i]), float(s[i])
@@ -526,14 +518,7 @@ class LinesPlan:
             for i in np.flatnonzero(dist < gap):
                 at = (*self.nodes[piece.nodes[i]].pieces, *self.nodes[piece.nodes[i + 1]].pieces)
                 out.append((float(dist[i]), name, {self.pieces[n].curve.name for n in at}))
-        return sorted(out, key=lambda c: (c[0], c[1]))
-
-    def closest(self) -> float:
-        """The shortest distance between consecutive nodes on a piece."""
-        return min(
-            float(np.linalg.norm(np.diff([self.nodes[k].xyz for k in p.nodes], axis=0), axis=1).min())
-            for p in self.pieces.values()
-        )
+        return sorted(out, key=lambda c: (c[0], c[1], sorted(c[2])))
 
 
 def locate(hull: Hull, curves: Sequence[Curve]) -> LinesPlan:
@@ -548,10 +533,12 @@ def locate(hull: Hull, curves: Sequence[Curve]) -> LinesPlan:
             found.append((piece.trace.name, hull.edges[end], float(u), float(s)))
     longs = [c for c in curves if c.along == "u" and c.name not in edge_names]
     trans = [c for c in curves if c.along == "s" and c.name not in edge_names]
+    families = {c.field: tuple(d for d in trans if d.field is c.field) for c in trans}
     for i, a in enumerate(longs):
         for b in longs[i + 1 :]:
             found += pair_crossings(hull, a, b)
-        found += station_crossings(hull, a, tuple(trans))
+        for family in families.values():
+            found += station_crossings(hull, a, family)
     nodes: list[Node] = []
     where: dict[tuple[int, int], int] = {}
     for a, b, u, s in sorted(found, key=lambda f: (f[2], f[3], f[0], f[1])):
@@ -579,9 +566,15 @@ def locate(hull: Hull, curves: Sequence[Curve]) -> LinesPlan:
 NUDGES = (1, -1, 2, -2, 3, -3, 4, -4, 0.5, -0.5, 1.5, -1.5, 2.5, -2.5)
 
 
-def shortfall(plan: LinesPlan, gap: float) -> float:
-    """How far the close node pairs of ``plan`` fall short of ``gap``, summed."""
-    return sum(gap - d for d, _, _ in plan.close_pairs(gap))
+def leximin(plan: LinesPlan, gap: float) -> tuple[float, ...]:
+    """The close distances of ``plan``, smallest first: a plan is better if this is larger."""
+    return tuple(d for d, _, _ in plan.close_pairs(gap))
+
+
+def _better(trial: tuple[float, ...], now: tuple[float, ...], gap: float) -> bool:
+    """Whether ``trial`` beats ``now`` in leximin order (a missing pair counts as ``gap``)."""
+    n = max(len(trial), len(now))
+    return (*trial, *[gap] * (n - len(trial))) > (*now, *[gap] * (n - len(now)))
 
 
 def _trials(curves: list[Curve], i: int, nominal: float, gap: float) -> list[Curve]:
@@ -599,8 +592,8 @@ def spread(hull: Hull, curves: Sequence[Curve], rounds: int = 200) -> list[Curve
     """Nudge movable levels until no two nodes on a piece are closer than ``hull.min_gap``.
 
     Greedy and deterministic: for the closest pair, its movable curves try their nudges
-    (+-1 to 4 times ``min_gap`` from the nominal level) and the first trial that reduces the
-    summed shortfall is kept; if none does, the next closest pair is tried.
+    (up to 4 times ``min_gap`` from the nominal level) and the first trial that improves the
+    plan in :func:`leximin` order is kept; if none does, the next closest pair is tried.
     """
     curves = list(curves)
     index = {c.name: i for i, c in enumerate(curves)}
@@ -611,14 +604,14 @@ def spread(hull: Hull, curves: Sequence[Curve], rounds: int = 200) -> list[Curve
         close = plan.close_pairs(gap)
         if not close:
             return curves
-        now = shortfall(plan, gap)
+        now = tuple(d for d, _, _ in close)
         for _, _, names in close:
             found = None
             for name in sorted(n for n in names if n in index and curves[index[n]].movable):
                 for trial in _trials(curves, index[name], nominal[name], gap):
                     tried = [trial if c.name == name else c for c in curves]
                     p = locate(hull, tried)
-                    if shortfall(p, gap) < now:
+                    if _better(leximin(p, gap), now, gap):
                         found = (tried, p)
                         break
                 if found:
@@ -627,7 +620,9 @@ def spread(hull: Hull, curves: Sequence[Curve], rounds: int = 200) -> list[Curve
                 curves, plan = found
                 break
         else:
-            raise ValueError(f"{hull.name}: cannot spread nodes {close[0][0]:.4f} apart: {close[0][2]}")
+            raise ValueError(
+                f"{hull.name}: cannot spread nodes {close[0][0]:.4f} apart: {close[0][2]}"
+            )
     raise ValueError(f"{hull.name}: could not spread the crossings in {rounds} rounds")
 
 
@@ -636,23 +631,9 @@ def gap_count(length: float, spacing: float) -> int:
     return int(np.clip(np.ceil(length / spacing), 2, 4))
 
 
-def _between(p: Array, frac: Array, keep: Array | None, n: int) -> list[float]:
-    """Parameters of the points between two nodes: ``n`` evenly by arc length, or the kept
-    points of a coarser plan topped up to at least two (each new one halves the widest gap)."""
-    if keep is None:
-        return list(np.interp(np.arange(1, n + 1) / (n + 1), frac, p))
-    params = list(keep[(keep > p[0] + 1e-12) & (keep < p[-1] - 1e-12)])
-    fracs = list(np.interp(params, p, frac))
-    while len(params) < 2:
-        cuts = np.r_[0.0, sorted(fracs), 1.0]
-        k = int(np.argmax(np.diff(cuts)))
-        fracs.append(0.5 * (cuts[k] + cuts[k + 1]))
-        params.append(float(np.interp(fracs[-1], frac, p)))
-    return sorted(params)
-
-
-def sample(plan: LinesPlan, piece: Piece, keep: Array | None) -> Array:
-    """Along-parameters of all points of ``piece``: its nodes and 2 to 4 points between each."""
+def sample(plan: LinesPlan, piece: Piece) -> Array:
+    """Along-parameters of all points of ``piece``: its nodes and 2 to 4 points between each,
+    evenly by arc length."""
     ends = [piece.along(plan.nodes[k]) for k in piece.nodes]
     tr = piece.trace
     out = [ends[0][0]]
@@ -661,16 +642,27 @@ def sample(plan: LinesPlan, piece: Piece, keep: Array | None) -> Array:
         p, q = np.r_[pa, tr.p[inside], pb], np.r_[qa, tr.q[inside], qb]
         xyz = plan.hull.surface(*uv(piece.curve, p, q))
         arc = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(xyz, axis=0), axis=1))]
-        out += [*_between(p, arc / arc[-1], keep, gap_count(arc[-1], plan.hull.spacing)), pb]
+        n = gap_count(arc[-1], plan.hull.spacing)
+        out += [*np.interp(np.arange(1, n + 1) / (n + 1), arc / arc[-1], p), pb]
     return np.array(out, dtype=float)
 
 
-def build(hull: Hull, curves: Sequence[Curve], base: LinesPlan | None = None) -> LinesPlan:
-    """The lines plan of ``hull``; with ``base``, its pieces keep every point they had there."""
-    plan = locate(hull, spread(hull, curves))
+def check_nodes(plan: LinesPlan) -> None:
+    """Raise unless every node lies on the level set of every piece through it."""
     for name, piece in plan.pieces.items():
-        keep = base.samples.get(name) if base is not None else None
-        plan.samples[name] = sample(plan, piece, keep)
+        u = np.array([plan.nodes[k].u for k in piece.nodes])
+        s = np.array([plan.nodes[k].s for k in piece.nodes])
+        worst = float(np.abs(level_gap(plan.hull, piece.curve, u, s)).max())
+        if worst > 1e-9:
+            raise ValueError(f"{plan.hull.name} {name}: a node {worst:.2g} off the curve")
+
+
+def build(hull: Hull, curves: Sequence[Curve]) -> LinesPlan:
+    """The lines plan of ``hull`` with ``curves``, spread, checked and sampled."""
+    plan = locate(hull, spread(hull, curves))
+    check_nodes(plan)
+    for name, piece in plan.pieces.items():
+        plan.samples[name] = sample(plan, piece)
     return plan
 
 
@@ -701,18 +693,6 @@ def network(plan: LinesPlan) -> Network:
     """The :class:`Network` of a sampled lines plan."""
     curves = tuple(polycurve(plan, piece) for piece in plan.pieces.values())
     return Network(polycurves=curves, units="M", tolerance=TOLERANCE)
-
-
-def legend(plan: LinesPlan) -> list[str]:
-    """Header lines: the level of every curve, family by family."""
-    units = {_x: "x", _y: "y", _z: "z", _s: "s"}
-    lines = []
-    for prefix in ("ST", "WL", "BT", "CH", "KN", "SKEG"):
-        fam = [c for c in plan.curves if c.name.startswith(prefix) and c.field in units]
-        if fam:
-            levels = ", ".join(f"{c.name} {c.level:.4g}" for c in fam)
-            lines.append(f"{units[fam[0].field]} of {prefix}: {levels}")
-    return lines
 
 
 def numbered(prefix: str, index: float) -> str:
@@ -747,22 +727,24 @@ def type_a_hull() -> Hull:
 
 
 def type_a_curves() -> list[Curve]:
-    """Chine, knuckle, stations 1-9 every 2.5 m, waterlines 1-2 every 0.5 m, buttocks 1-2 m."""
+    """CH1, KN1; stations ST1-ST7 every 3 m; waterlines WL1, WL3 (z = 0.6 k); BT1, BT2 (0.8 k)."""
     curves = [girth_line("CH1", 0.5), girth_line("KN1", 0.75)]
-    curves += [station(numbered("ST", k), 2.5 * k) for k in range(1, 10)]
-    curves += [waterline(numbered("WL", k), 0.5 * k) for k in (1, 2)]
-    curves += [buttock(numbered("BT", k), 1.0 * k) for k in (1, 2)]
-    return curves
+    curves += [station(numbered("ST", k), 3.0 * k) for k in range(1, 8)]
+    curves += [waterline(numbered("WL", k), 0.6 * k) for k in (1, 3)]
+    curves += [buttock(numbered("BT", k), 0.8 * k) for k in (1, 2)]
+    return [replace(c, movable=False) for c in curves]
 
 
-def type_a_plus_curves(coarse: Sequence[Curve]) -> list[Curve]:
-    """Type A's curves unchanged, with half stations, waterlines and buttocks between them."""
-    kept = [replace(c, movable=False) for c in coarse]
-    names = {c.name for c in kept}
-    new = [station(numbered("ST", k / 2), 1.25 * k, movable=True) for k in range(1, 19)]
-    new += [waterline(numbered("WL", k / 2), 0.25 * k) for k in range(1, 11)]
-    new += [buttock(numbered("BT", k / 2), 0.5 * k) for k in range(1, 7)]
-    return kept + [c for c in new if c.name not in names]
+def type_a_plus_curves() -> list[Curve]:
+    """Type A's curves unchanged, and between them half stations (quarter stations at the
+    ends), waterlines WL0.5-WL3 and buttocks BT0.5-BT4 on the same scales."""
+    stations = sorted({0.25, *np.arange(1, 16) / 2, 6.25, 7.25, 7.75})
+    new = [station(numbered("ST", k), 3.0 * k, movable=True) for k in map(float, stations)]
+    new += [waterline(numbered("WL", k / 2), 0.3 * k) for k in range(1, 7)]
+    new += [buttock(numbered("BT", k / 2), 0.4 * k) for k in range(1, 9)]
+    coarse = type_a_curves()
+    names = {c.name for c in coarse}
+    return coarse + [c for c in new if c.name not in names]
 
 
 # ---------------------------------------------------------------------------------------------
@@ -806,26 +788,31 @@ def type_b_lines() -> list[LineFn]:
     return [
         vertex_line(lambda u: 4.0 + 93.3 * u, lambda u: 0.0, lambda u: ends(u, 3.0, 0.0, 0.18)),
         vertex_line(
-            lambda u: 2.6 + 92.9 * u, lambda u: 7.0 * plan(u, 0.3),
+            lambda u: 2.6 + 92.9 * u,
+            lambda u: 7.0 * plan_form(u, 0.3),
             lambda u: 1.25 + ends(u, 2.75, 2.35, 0.3),
         ),
         vertex_line(
-            lambda u: 1.4 + 95.4 * u, lambda u: 7.8 * plan(u, 0.4),
+            lambda u: 1.4 + 95.4 * u,
+            lambda u: 7.8 * plan_form(u, 0.4),
             lambda u: 3.25 + ends(u, 2.75, 2.25, 0.3),
         ),
         vertex_line(
-            lambda u: 0.5 + 97.5 * u, lambda u: 8.1 * plan(u, 0.45),
+            lambda u: 0.5 + 97.5 * u,
+            lambda u: 8.1 * plan_form(u, 0.45),
             lambda u: 7.25 + ends(u, 0.95, 1.15, 0.3),
         ),
         vertex_line(
-            lambda u: 100.0 * u, lambda u: 8.4 * plan(u, 0.5),
+            lambda u: 100.0 * u,
+            lambda u: 8.4 * plan_form(u, 0.5),
             lambda u: 10.25 + ends(u, 0.6, 2.0, 0.4),
         ),
     ]
 
 
-def bulb_strake(lower: LineFn, upper: LineFn, bulge: Callable, length: float,
-                width: float) -> Panel:
+def bulb_strake(
+    lower: LineFn, upper: LineFn, bulge: Callable, length: float, width: float
+) -> Panel:
     """The bottom strake with a bulb: pushed forward and widened below the neck at the stem."""
     base = strake(lower, upper, bulge)
 
@@ -843,10 +830,10 @@ def type_b_hull() -> Hull:
     """Type B: keel, CH1, CH2, KN1, sheer; a bulb on the bottom strake; a cruiser stern."""
     keel, ch1, ch2, kn1, sheer = type_b_lines()
     panels = [
-        bulb_strake(keel, ch1, lambda u: 0.25 * plan(u, 0.0), 2.2, 1.6),
-        strake(ch1, ch2, lambda u: 0.15 * plan(u, 0.0)),
-        strake(ch2, kn1, lambda u: 0.10 * plan(u, 0.0)),
-        strake(kn1, sheer, lambda u: 0.05 * plan(u, 0.0)),
+        bulb_strake(keel, ch1, lambda u: 0.25 * plan_form(u, 0.0), 2.2, 1.6),
+        strake(ch1, ch2, lambda u: 0.15 * plan_form(u, 0.0)),
+        strake(ch2, kn1, lambda u: 0.10 * plan_form(u, 0.0)),
+        strake(kn1, sheer, lambda u: 0.05 * plan_form(u, 0.0)),
     ]
     edges = {"u0": "STERN", "u1": "STEM", "s0": "KEEL", "s1": "SHEER"}
     surface = sectioned(panels, [0.0, 0.35, 0.55, 0.8, 1.0])
@@ -877,12 +864,18 @@ def c_transom_x(z: Array) -> Array:
 def c_canoe_lines() -> list[LineFn]:
     """The canoe body without its skeg: centreline, CH1, KN1, KN2, sheer (x set later)."""
     return [
-        vertex_line(lambda u: 0.0, lambda u: 0.0, lambda u: 2.4 * rise(u, 0.85) ** (2.5 / 3)),
+        vertex_line(
+            lambda u: 0.0, lambda u: 0.0, lambda u: 2.4 * np.clip(1 - u / 0.85, 0, None) ** 2.5
+        ),
         vertex_line(
             lambda u: 0.0, lambda u: 6.6 - 1.4 * (1 - u) ** 2, lambda u: 0.6 + 2.2 * (1 - u) ** 2.2
         ),
-        vertex_line(lambda u: 0.0, lambda u: 7.1 - 0.9 * (1 - u) ** 2, lambda u: 3.65 + 0.2 * (1 - u)),
-        vertex_line(lambda u: 0.0, lambda u: 7.3 - 0.6 * (1 - u) ** 2, lambda u: 5.7 + 0.1 * (1 - u)),
+        vertex_line(
+            lambda u: 0.0, lambda u: 7.1 - 0.9 * (1 - u) ** 2, lambda u: 3.65 + 0.2 * (1 - u)
+        ),
+        vertex_line(
+            lambda u: 0.0, lambda u: 7.3 - 0.6 * (1 - u) ** 2, lambda u: 5.7 + 0.1 * (1 - u)
+        ),
         vertex_line(
             lambda u: 0.0, lambda u: 7.4 - 0.5 * (1 - u) ** 2, lambda u: 7.25 + 0.25 * (1 - u) ** 2
         ),
@@ -948,9 +941,260 @@ def type_c_curves() -> list[Curve]:
 
     curves = [Curve("SKEG", "u", skeg_root, 0.0, chine=True, knuckle=True)]
     curves += [girth_line("CH1", 0.4), girth_line("KN1", 0.6), girth_line("KN2", 0.8)]
-    aft = [0.5, 1.5, 2.5, 3.5]
+    aft = [0.5, 1.5, 2.5, 3.5, 4.5]
     curves += [station(numbered("ST", k), float(k)) for k in sorted([*range(1, 36), *aft])]
-    level_bands = {3, 14, 15, 16, 22, 23, 24}  # z = 0.75 (CH1 amidships), KN1 and KN2
+    level_bands = {1, 3, 14, 15, 16, 22, 23, 24}  # skeg tip, CH1 amidships, KN1, KN2
     curves += [waterline(numbered("WL", k), 0.25 * k) for k in range(1, 29) if k not in level_bands]
     curves += [buttock(numbered("BT", k), 0.25 * k) for k in range(3, 21)]
     return curves
+
+
+# ---------------------------------------------------------------------------------------------
+# Tiny hand-made networks for unit tests: patches of a hull side, 10 m by 4 m
+
+
+def side(x: float, z: float, fold: bool = False) -> tuple[float, float, float]:
+    """A point of a gently curved hull side at (x, z); with ``fold`` it breaks along z = 2."""
+    if fold:
+        y = 1.0 + 0.6 * z if z <= 2.0 else 2.2 + 0.15 * (z - 2.0)
+    else:
+        y = 1.0 + 0.5 * z - 0.04 * z * z
+    return (x, round(y - 0.01 * (x - 5.0) ** 2, 6), z)
+
+
+def edge(
+    name: str,
+    corners: Sequence[tuple[float, float]],
+    tags: Sequence[tuple[str, ...]],
+    knuckles: Sequence[bool] = (),
+    chine: bool = False,
+    fold: bool = False,
+) -> Polycurve:
+    """A polycurve through (x, z) corners on the side, two points between each, corners tagged."""
+    pts, knk, crs = [], [], []
+    for i, (a, b) in enumerate(zip(corners[:-1], corners[1:], strict=True)):
+        for t in (0.0, 1 / 3, 2 / 3):
+            pts.append(side(a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), fold))
+            knk.append(bool(knuckles[i]) if t == 0.0 and knuckles else False)
+            crs.append(tags[i] if t == 0.0 else ())
+    pts.append(side(*corners[-1], fold))
+    knk.append(bool(knuckles[-1]) if knuckles else False)
+    crs.append(tags[-1])
+    return Polycurve(name, np.array(pts), tuple(knk), tuple(crs), chine=chine)
+
+
+def tiny_networks() -> dict[str, tuple[Network, str, int]]:
+    """The tiny fixtures: (network, description, faces) by name."""
+    a, b, c, d = (0.0, 0.0), (10.0, 0.0), (10.0, 4.0), (0.0, 4.0)
+    quad = (
+        edge("KEEL", [a, b], [("TRANSOM",), ("STEM",)]),
+        edge("STEM", [b, c], [("KEEL",), ("SHEER",)]),
+        edge("SHEER", [d, c], [("TRANSOM",), ("STEM",)]),
+        edge("TRANSOM", [a, d], [("KEEL",), ("SHEER",)]),
+    )
+    triangle = (
+        edge("KEEL", [a, b], [("SHEER",), ("STEM",)]),
+        edge("STEM", [b, c], [("KEEL",), ("SHEER",)]),
+        edge("SHEER", [a, c], [("KEEL",), ("STEM",)]),
+    )
+    p1, p2 = (0.0, 1.5), (3.0, 0.0)
+    pentagon = (
+        edge("SKEG", [p1, p2], [("TRANSOM",), ("KEEL",)]),
+        edge("KEEL", [p2, b], [("SKEG",), ("STEM",)]),
+        edge("STEM", [b, c], [("KEEL",), ("SHEER",)]),
+        edge("SHEER", [d, c], [("TRANSOM",), ("STEM",)]),
+        edge("TRANSOM", [p1, d], [("SKEG",), ("SHEER",)]),
+    )
+
+    def stacked(middle: str, chine: bool) -> tuple[Polycurve, ...]:
+        m0, m1 = (0.0, 2.0), (10.0, 2.0)
+        k = (False, chine, False)
+        return (
+            edge("KEEL", [a, b], [("TRANSOM",), ("STEM",)], fold=chine),
+            edge("STEM", [b, m1, c], [("KEEL",), (middle,), ("SHEER",)], k, fold=chine),
+            edge(middle, [m0, m1], [("TRANSOM",), ("STEM",)], chine=chine, fold=chine),
+            edge("SHEER", [d, c], [("TRANSOM",), ("STEM",)], fold=chine),
+            edge("TRANSOM", [a, m0, d], [("KEEL",), (middle,), ("SHEER",)], k, fold=chine),
+        )
+
+    def net(curves: tuple[Polycurve, ...]) -> Network:
+        return Network(polycurves=curves, units="M", tolerance=TOLERANCE)
+
+    return {
+        "tiny_quad": (net(quad), "one four-sided face: keel, stem, sheer, transom", 1),
+        "tiny_triangle": (net(triangle), "one three-sided face: keel, stem, sheer", 1),
+        "tiny_pentagon": (
+            net(pentagon),
+            "one five-sided face: skeg, keel, stem, sheer, transom",
+            1,
+        ),
+        "tiny_merge": (
+            net(stacked("WL1", False)),
+            "two four-sided faces split by waterline WL1, which is removable: they merge into one",
+            2,
+        ),
+        "tiny_chine": (
+            net(stacked("CH1", True)),
+            "the same two faces split by chine CH1 (the side folds there): they cannot merge",
+            2,
+        ),
+    }
+
+
+# ---------------------------------------------------------------------------------------------
+# Writing and checking the fixtures
+
+TITLES = {
+    "type_a": "Type A: a 24 m hard-chine workboat half hull with one chine (CH1) and one knuckle "
+    "line (KN1), vertical transom, raked stem.",
+    "type_a_plus": "Type A+: the Type A hull and all its curves (same names, same points) with "
+    "half and quarter stations, waterlines and buttocks between them.",
+    "wigley": "Wigley hull: y = B/2 (1 - (2x/L)^2) (1 - (z/T)^2), L = 100 m, B = 10 m, "
+    "T = 6.25 m, below the waterline z = 0 (the sheer); smooth, no chines.",
+    "type_b": "Type B: a 100 m multi-chine ship, bow to stern: bilge chines CH1, CH2, knuckle "
+    "line KN1, a bulbous bow (stations through it split in pieces a, b) and a cruiser stern.",
+    "type_c": "Type C: the aft body of an 80 m vessel, transom to midships (x = 36 m): raked "
+    "transom, a skeg (root SKEG fairs into the keel at x = 21.8 m), bilge chine CH1, "
+    "knuckle lines KN1, KN2.",
+}
+
+
+def node_stats(net: Network) -> tuple[int, int, int, float]:
+    """Faces (E - V + 1 on a disk), edges, nodes and the shortest edge chord of a network.
+
+    Nodes are curve ends, tagged crossings and knuckles, matched by their exact coordinates.
+    """
+    nodes: set[tuple[float, ...]] = set()
+    edges, closest = 0, np.inf
+    for c in net.polycurves:
+        at = [i for i in range(len(c)) if c.crossings[i] or c.knuckles[i] or i in (0, len(c) - 1)]
+        nodes.update(tuple(c.points[i]) for i in at)
+        edges += len(at) - 1
+        closest = min(closest, float(np.linalg.norm(np.diff(c.points[at], axis=0), axis=1).min()))
+    return edges - len(nodes) + 1, edges, len(nodes), closest
+
+
+def _pick(arc: Array, n: int) -> list[int]:
+    """Indices into the inner points of a gap (arc lengths ``arc``, ends included): n of them,
+    each the nearest free one to its share of the arc length."""
+    inner = list(range(1, len(arc) - 1))
+    chosen: list[int] = []
+    for j in range(1, n + 1):
+        room = inner[len(chosen) :] if not chosen else [i for i in inner if i > chosen[-1]]
+        room = room[: len(room) - (n - j)]
+        target = arc[-1] * j / (n + 1)
+        chosen.append(min(room, key=lambda i: (abs(arc[i] - target), i)))
+    return chosen
+
+
+def coarsen(fine: Network, names: set[str], knuckles: set[str], spacing: float) -> Network:
+    """The network of the polycurves ``names`` alone, its points a subset of ``fine``'s: the
+    crossings among them and 2 to 4 of the fine points between each two."""
+    out = []
+    for c in fine.polycurves:
+        if c.name not in names:
+            continue
+        tags = [tuple(n for n in x if n in names) for x in c.crossings]
+        at = [i for i, t in enumerate(tags) if t or i in (0, len(c) - 1)]
+        keep = [at[0]]
+        for i0, i1 in zip(at[:-1], at[1:], strict=True):
+            seg = c.points[i0 : i1 + 1]
+            arc = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(seg, axis=0), axis=1))]
+            n = min(gap_count(arc[-1], spacing), i1 - i0 - 1)
+            keep += [i0 + k for k in _pick(arc, n)] + [i1]
+        out.append(
+            Polycurve(
+                name=c.name,
+                points=c.points[keep],
+                knuckles=tuple(any(n in knuckles for n in tags[i]) for i in keep),
+                crossings=tuple(tags[i] for i in keep),
+                chine=c.chine,
+            )
+        )
+    return Network(polycurves=tuple(out), units="M", tolerance=TOLERANCE)
+
+
+def hull_fixtures() -> dict[str, tuple[Network, list[str]]]:
+    """The parametric hulls' networks and header lines; type_a is taken from type_a_plus."""
+    plus = build(replace(type_a_hull(), name="type_a_plus", min_gap=0.03), type_a_plus_curves())
+    coarse = type_a_curves()
+    names = {t.name for c in (*type_a_hull().edge_curves, *coarse) for t in trace(plus.hull, c)}
+    knuckles = {n for n in names if plus.pieces[n].curve.knuckle}
+    type_a = coarsen(network(plus), names, knuckles, type_a_hull().spacing)
+    out = {
+        "type_a": (_same_faces(type_a, locate(type_a_hull(), coarse)), legend(coarse)),
+        "type_a_plus": (_same_faces(network(plus), plus), legend(plus.curves)),
+    }
+    for name, hull, curves in (
+        ("wigley", wigley_hull(), wigley_curves()),
+        ("type_b", type_b_hull(), type_b_curves()),
+        ("type_c", type_c_hull(), type_c_curves()),
+    ):
+        plan = build(hull, curves)
+        out[name] = (_same_faces(network(plan), plan), legend(plan.curves))
+    return out
+
+
+def _same_faces(net: Network, plan: LinesPlan) -> Network:
+    """``net``, checked to have the faces of the plan it was traced from."""
+    if node_stats(net)[0] != plan.face_count:
+        raise ValueError(f"{plan.hull.name}: {node_stats(net)[0]} faces, {plan.face_count} traced")
+    return net
+
+
+def legend(curves: Sequence[Curve]) -> list[str]:
+    """Header lines: the level of every curve, family by family."""
+    fields = ((_x, "stations, x"), (_z, "waterlines, z"), (_y, "buttocks, y"), (_s, "girth, s"))
+    out = []
+    for f, what in fields:
+        family = [c for c in curves if c.field is f]
+        if family:
+            text = ", ".join(f"{c.name} {c.level:.6g}" for c in family)
+            out += textwrap.wrap(f"{what}: {text}", 96, subsequent_indent="  ")
+    return out
+
+
+def count_faces(path: Path) -> int | None:
+    """Faces found by hullcad's face finder, or None where it is not available."""
+    try:
+        from hullcad.network.faces import find_faces
+        from hullcad.network.graph import build_graph
+    except ImportError:
+        return None
+    return len(find_faces(build_graph(read_network(path))).faces)
+
+
+def write_fixture(path: Path, net: Network, lines: list[str]) -> int:
+    """Write ``net`` with a header, read it back (validating) and check its faces; their count."""
+    faces, edges, nodes, closest = node_stats(net)
+    count = f"E - V + 1 = {edges} - {nodes} + 1; nodes at least {closest:.3f} m apart"
+    header = "\n".join([*lines, f"faces: {faces} ({count})", f"(generated by {SCRIPT})"])
+    write_network(net, path, header=header)
+    found = count_faces(path)
+    if found is not None and found != faces:
+        raise ValueError(f"{path.name}: {found} faces found, {faces} expected")
+    return faces
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Write every fixture to ``--out`` (default fixtures/; there type_a also goes to data/)."""
+    default = ROOT / "fixtures"
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", type=Path, default=default, help="output directory")
+    out = parser.parse_args(argv).out
+    out.mkdir(parents=True, exist_ok=True)
+    for name, (net, lines) in hull_fixtures().items():
+        faces = write_fixture(out / f"{name}.hcn", net, [*textwrap.wrap(TITLES[name], 96), *lines])
+        print(f"{name}: {faces} faces, {len(net.polycurves)} polycurves")
+    for name, (net, text, expected) in tiny_networks().items():
+        faces = write_fixture(out / f"{name}.hcn", net, [f"{name}: {text}."])
+        if faces != expected:
+            raise ValueError(f"{name}: {faces} faces, {expected} meant")
+        print(f"{name}: {faces} faces")
+    if out.resolve() == default.resolve():
+        shutil.copyfile(out / "type_a.hcn", ROOT / "hullcad" / "data" / "type_a.hcn")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

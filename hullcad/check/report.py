@@ -128,9 +128,13 @@ def _segments(edge: EdgeFinding) -> tuple[np.ndarray, np.ndarray]:
 def _draw(
     ax: Any, inspection: Inspection, polys: np.ndarray, colours: list, norm: Normalize
 ) -> None:
-    """Faces and edges of the shell on a 3D axes (not to scale: thin axes are widened)."""
+    """Faces and edges of the shell on a 3D axes (not to scale: thin axes are widened), the
+    edges always drawn over the faces."""
     cmap = colormaps[CMAP]
-    ax.add_collection3d(Poly3DCollection(polys, facecolors=colours, edgecolors="none"))
+    ax.computed_zorder = False  # edges over the faces, gaps over everything
+    ax.add_collection3d(
+        Poly3DCollection(polys, facecolors=colours, edgecolors="none", alpha=0.9, zorder=1)
+    )
     styles = {"boundary": ("black", 0.8), "overused": ("magenta", 2.0), "gap": (GAP_COLOUR, 2.5)}
     for edge in inspection.edges:
         segs, angles = _segments(edge)
@@ -140,7 +144,10 @@ def _draw(
             colour, width = styles[edge.kind]
             colours_ = [colour] * len(segs)
         if len(segs):
-            ax.add_collection3d(Line3DCollection(segs, colors=colours_, linewidths=width))
+            top = 3 if edge.kind in ("gap", "overused") else 2
+            ax.add_collection3d(
+                Line3DCollection(segs, colors=colours_, linewidths=width, zorder=top)
+            )
     points = np.vstack([polys.reshape(-1, 3)] + [e.points for e in inspection.edges])
     low, high = points.min(axis=0), points.max(axis=0)
     span = np.maximum(high - low, 1e-9)

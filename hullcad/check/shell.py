@@ -161,13 +161,15 @@ def gate_failures(values: dict[str, Any], gate: str) -> list[str]:
 
 @dataclass(frozen=True, eq=False)
 class EdgeFinding:
-    """One edge of the sewn shell: points along it (mm), what it is, the faces using it and,
-    if shared, the normal angle (degrees) at each point."""
+    """One edge of the sewn shell: points along it (mm), what it is, the faces using it, if
+    shared the normal angle (degrees) at each point, and if a gap its size."""
 
     points: np.ndarray
     kind: EdgeKind
     faces: tuple[int, ...]
     angles: np.ndarray = field(default_factory=lambda: np.empty(0))
+    #: for a gap, how far it is from where it should meet (mm)
+    gap: float = 0.0
 
     @property
     def angle(self) -> float | None:
@@ -227,8 +229,8 @@ def project(piece: tuple[Geom_Curve, float, float], point: np.ndarray) -> tuple[
 def nearest(index: CurveIndex, point: np.ndarray, exclude: int = -1) -> tuple[float, int, float]:
     """Distance to the nearest piece (other than ``exclude``), its index and parameter there.
 
-    Pieces are candidates when one of their samples is within the nearest sample distance
-    plus their sample spacing; each candidate is projected on exactly.
+    Pieces are candidates when their nearest sample is within the nearest sample distance
+    plus both pieces' sample spacings; each candidate is projected on exactly.
     """
     k = min(len(index.owner), 4 * CURVE_SAMPLES)
     dists, rows = index.tree.query(point, k=k)
@@ -240,10 +242,11 @@ def nearest(index: CurveIndex, point: np.ndarray, exclude: int = -1) -> tuple[fl
             near[c] = float(d)
     if not near:
         return np.inf, -1, 0.0
-    d0 = min(near.values())
+    first = min(near, key=near.__getitem__)
+    reach = near[first] + index.spacing[first]
     best = (np.inf, -1, 0.0)
     for c, d in near.items():
-        if d <= d0 + index.spacing[c]:
+        if d <= reach + index.spacing[c]:
             dist, t = project(index.pieces[c], point)
             if dist < best[0]:
                 best = (dist, c, t)
@@ -335,7 +338,9 @@ def _edge_points(edge: TopoDS_Edge, n: int) -> np.ndarray:
     return np.array([curve.Value(float(t)).Coord() for t in ts])
 
 
-def _face_normal(surface: BRepAdaptor_Surface, face: TopoDS_Face, u: float, v: float):
+def _face_normal(
+    surface: BRepAdaptor_Surface, face: TopoDS_Face, u: float, v: float
+) -> np.ndarray | None:
     """The face's outward (orientation-aware) unit normal at (u, v), or None if undefined."""
     props = BRepLProp_SLProps(surface, u, v, 1, 1e-9)
     if not props.IsNormalDefined():
@@ -415,6 +420,7 @@ def _free_edge_finding(
 
 
 def _edge_length(edge: TopoDS_Edge) -> float:
+    """The edge's length (mm)."""
     return GCPnts_AbscissaPoint.Length_s(BRepAdaptor_Curve(edge))
 
 
@@ -515,6 +521,22 @@ def _g1(
     return np.array(smooth), np.array(sharp)
 
 
+def _free_findings(
+    free: list[tuple[TopoDS_Edge, list[int]]], diagonal: float, net: NetworkCurves | None
+) -> list[EdgeFinding]:
+    """Each free edge as open boundary or gap (sized)."""
+    if not free:
+        return []
+    index = curve_index([_edge_piece(e) for e, _ in free])
+    out = []
+    for k, (edge, fs) in enumerate(free):
+        pts = _edge_points(edge, _sample_count(edge, diagonal))
+        is_gap, gap = _free_edge_finding(k, pts, index, net)
+        kind: EdgeKind = "gap" if is_gap else "boundary"
+        out.append(EdgeFinding(_edge_points(edge, 24), kind, tuple(fs), gap=gap))
+    return out
+
+
 def inspect_shape(
     shape: TopoDS_Shape,
     network: Network | str | os.PathLike[str] | None = None,
@@ -537,17 +559,11 @@ def inspect_shape(
             findings.append(EdgeFinding(acr.points, "shared", tuple(fs), acr.angles))
         elif len(fs) > 2:
             findings.append(EdgeFinding(_edge_points(edge, 24), "overused", tuple(fs)))
+    loose = _free_findings(free, diagonal, net)
+    findings.extend(loose)
     gaps = [float(acr.gaps.max(initial=0.0)) for _, _, acr in shared]
-    gap_count = 0
-    if free:
-        index = curve_index([_edge_piece(e) for e, _ in free])
-        for k, (edge, fs) in enumerate(free):
-            pts = _edge_points(edge, _sample_count(edge, diagonal))
-            is_gap, gap = _free_edge_finding(k, pts, index, net)
-            gap_count += is_gap
-            gaps.append(gap)
-            kind: EdgeKind = "gap" if is_gap else "boundary"
-            findings.append(EdgeFinding(_edge_points(edge, 24), kind, tuple(fs)))
+    gaps += [f.gap for f in loose if f.kind == "gap"]
+    gap_count = sum(f.kind == "gap" for f in loose)
     smooth, sharp = _g1(shared, net)
     flaws = [_face_flaws(f) for f in faces]
     distances = network_distances(faces, net.points) if net is not None else None

@@ -18,20 +18,34 @@ import os
 import sys
 import time
 from collections import deque
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 
 import highspy
 import numpy as np
 
+from hullcad.network.corners import corner_nodes, sides
 from hullcad.network.faces import Faces
 from hullcad.partition.loops import Chains, Loops, build_chains, enumerate_loops
 from hullcad.partition.model import Partition, Region, TriangleMode, patch_cost
 from hullcad.partition.potential import dual_tree, potential
-from hullcad.partition.regions import domains, face_region, region_of
+from hullcad.partition.regions import domains, face_region
 
 EPS = 1e-7
 #: columns added per domain in one pricing round
-BATCH = 60
+BATCH = 200
+#: loops screened for simplicity at a time
+SCREEN = 4000
+#: weight of the best-bound duals in the smoothed duals that are priced first
+SMOOTHING = 0.7
+#: share of the time limit for column generation; the MIPs get the rest
+CG_SHARE = 0.6
+#: loops built at most for the greedy starting layout of a domain
+GREEDY_BUILDS = 400
+#: candidates looked at in one pricing round, at most (once one column is found)
+EXAMINE = 1500
+#: columns of a pricing round taken even if they overlap the ones before them
+OVERLAPPING = 10
 
 
 def _quiet_highs() -> highspy.Highs:
@@ -105,12 +119,19 @@ class _Master:
         h.changeColsIntegrality(
             n, np.arange(n, dtype=np.int32), np.array([highspy.HighsVarType.kInteger] * n)
         )
-        h.setOptionValue("time_limit", max(0.5, seconds))
+        h.setOptionValue("time_limit", max(1.0, seconds))
         h.setOptionValue("mip_rel_gap", 0.0)
         h.run()
         chosen = [j for j, v in enumerate(h.getSolution().col_value) if v > 0.5]
+        covered = np.zeros(self.rows, dtype=int)
+        for j in chosen:
+            covered[self.columns[j][1]] += 1
+        if not chosen or not np.all(covered == 1):  # no layout found in time
+            return math.inf, [], False
+        # the cost of what was chosen, not the solver's own figure for it
+        value = float(sum(self.columns[j][0] for j in chosen))
         optimal = h.getModelStatus() == highspy.HighsModelStatus.kOptimal
-        return h.getInfo().objective_function_value, chosen, optimal
+        return value, chosen, optimal
 
 
 @dataclass
@@ -121,9 +142,14 @@ class _Domain:
     local: dict[int, int]
     master: _Master
     regions: list[Region] = field(default_factory=list)
+    incumbent: list[Region] = field(default_factory=list)
+    best: int = 0
     converged: bool = False
+    #: converged because no column priced out (not merely bound = incumbent)
+    exhausted: bool = False
     lp_value: float = 0.0
     lower: int = 0
+    face_costs: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
 
 class _Candidates:
@@ -131,6 +157,7 @@ class _Candidates:
 
     def __init__(self, faces: Faces, dom_of_face: np.ndarray, triangles: TriangleMode) -> None:
         self.faces = faces
+        self.triangles = triangles
         self.tree = dual_tree(faces)
         self.chains: Chains = build_chains(faces, dom_of_face)
         self.loops: Loops = enumerate_loops(self.chains)
@@ -156,6 +183,60 @@ class _Candidates:
         self.area = area
         self.cost = np.array([patch_cost(int(s), triangles) for s in self.loops.sides], float)
         self.built: dict[int, Region] = {}
+        self.screened = np.zeros(len(self.loops), dtype=bool)
+        self.pos_node = np.array([n for nodes in self.chains.nodes for n in nodes], dtype=int)
+
+    def best(self, pool: np.ndarray, rc: np.ndarray) -> Iterator[int]:
+        """Live loops of ``pool`` with negative reduced cost, most negative first, screened
+        for simplicity a slice at a time."""
+        pool = pool[self.alive[pool] & (rc[pool] < -EPS)]
+        pool = pool[np.argsort(rc[pool], kind="stable")]
+        for at in range(0, len(pool), SCREEN):
+            part = pool[at : at + SCREEN]
+            self.screen(part)
+            yield from (int(i) for i in part if self.alive[i])
+
+    def greedy(self, pool: np.ndarray, faces: int, budget: int = GREEDY_BUILDS) -> list[int]:
+        """Disjoint loops taken by cost per face, best first: a starting layout whose columns
+        give the LP sensible duals from its first solve."""
+        pool = pool[self.alive[pool]]
+        pool = pool[np.lexsort((-self.area[pool], self.cost[pool] / self.area[pool]))]
+        covered: set[int] = set()
+        taken: list[int] = []
+        built = 0
+        for at in range(0, len(pool), SCREEN):
+            part = pool[at : at + SCREEN]
+            self.screen(part)
+            for i in part:
+                if not self.alive[i] or self.cost[i] / self.area[i] >= 1.0:
+                    continue
+                region = self.region(int(i))
+                built += 1
+                if region is not None and not covered & region.faces:
+                    covered |= region.faces
+                    taken.append(int(i))
+                if len(covered) == faces or built >= budget:
+                    return taken
+        return taken
+
+    def screen(self, indices: np.ndarray) -> None:
+        """Drop loops that meet themselves: curves cross only at nodes, so such a loop visits
+        a node twice. Vectorised: each side contributes its nodes but its last."""
+        todo = indices[~self.screened[indices]]
+        self.screened[todo] = True
+        if not len(todo):
+            return
+        ends = self.loops.ends[todo]  # (n, SIDES, 2)
+        start, stop = ends[..., 0].ravel(), ends[..., 1].ravel()
+        length = np.abs(stop - start)
+        owner = np.repeat(np.repeat(np.arange(len(todo)), ends.shape[1]), length)
+        step = np.repeat(np.sign(stop - start), length)
+        first = np.repeat(start, length)
+        within = np.arange(length.sum()) - np.repeat(np.cumsum(length) - length, length)
+        nodes = self.pos_node[first + step * within]
+        size = int(self.pos_node.max()) + 1
+        keys = np.sort(owner.astype(np.int64) * size + nodes)
+        self.alive[todo[np.unique(keys[1:][np.diff(keys) == 0] // size)]] = False
 
     def reduced_costs(self, duals: np.ndarray) -> np.ndarray:
         """Cost minus the duals of the faces each loop holds, for every loop."""
@@ -185,113 +266,189 @@ class _Candidates:
             loop += list(darts[a:b]) if a < b else [d ^ 1 for d in reversed(darts[b:a])]
         if self.sign[i] < 0:
             loop = [d ^ 1 for d in reversed(loop)]
+        g = self.faces.graph
+        # curves cross only at nodes, so a loop that meets itself repeats a node
+        if len({g.tail(d) for d in loop}) != len(loop):
+            return None
+        corners = corner_nodes(g, loop)
+        if len(corners) != self.loops.sides[i]:
+            return None
+        held = self._inside(loop, int(self.area[i]))
+        if held is None:
+            return None
+        return Region(
+            faces=frozenset(held),
+            loop=tuple(loop),
+            corners=corners,
+            sides=tuple(tuple(s) for s in sides(g, loop)),
+        )
+
+    def _inside(self, loop: list[int], area: int) -> set[int] | None:
+        """The faces left of a simple loop, by flood fill; None if the fill meets the open
+        boundary or a chine (which no region may hold inside) or the count is not ``area``."""
         df = self.faces.dart_face
+        removable = self.faces.removable
         on_loop = {d >> 1 for d in loop}
         start_faces = {int(df[d]) for d in loop}
         if -1 in start_faces:
             return None
         held, queue = set(start_faces), deque(start_faces)
-        while queue and len(held) <= self.area[i]:
+        while queue:
             f = queue.popleft()
             for d in self.faces.faces[f].darts:
                 other = int(df[d ^ 1])
-                if (d >> 1) not in on_loop and other not in held:
-                    if other < 0:
-                        return None
+                if (d >> 1) in on_loop or other == f:
+                    continue
+                if other < 0 or not removable[d >> 1]:
+                    return None
+                if other not in held:
                     held.add(other)
+                    if len(held) > area:
+                        return None
                     queue.append(other)
-        if len(held) != self.area[i]:
-            return None
-        region = region_of(self.faces, held)
-        if (
-            region is None
-            or region.side_count != self.loops.sides[i]
-            or set(region.loop) != set(loop)
-        ):
-            return None
-        return region
+        return held if len(held) == area else None
+
+
+def _columns(dom: _Domain, layout: list[Region], triangles: TriangleMode) -> None:
+    """Add regions to a domain's master problem."""
+    dom.regions += layout
+    dom.master.add(
+        [(float(r.cost(triangles)), np.array([dom.local[f] for f in r.faces])) for r in layout]
+    )
+
+
+def _start(
+    faces: Faces, cands: _Candidates, pool: np.ndarray, dom: _Domain, triangles: TriangleMode
+) -> None:
+    """The domain's columns to begin with: its faces alone, and a greedy layout that is also
+    the first incumbent."""
+    singles = [face_region(faces, f) for f in dom.faces]
+    dom.face_costs = np.array([r.cost(triangles) for r in singles], dtype=float)
+    _columns(dom, singles, triangles)
+    taken = [r for r in (cands.region(i) for i in cands.greedy(pool, len(dom.faces))) if r]
+    _columns(dom, taken, triangles)
+    covered = set().union(*(r.faces for r in taken)) if taken else set()
+    dom.incumbent = taken + [r for r in singles if not covered & r.faces]
+    dom.best = sum(r.cost(triangles) for r in dom.incumbent)
+    dom.lower = 1  # every domain needs a patch
+
+
+def _farley(
+    cands: _Candidates, pool: np.ndarray, rc: np.ndarray, duals: np.ndarray, dom: _Domain
+) -> float:
+    """Farley's bound for any duals: the patches are at least sum(duals) over the largest
+    ratio of dual weight to cost of any column, loops and faces alone alike."""
+    live = pool[cands.alive[pool]]
+    ratio = float(np.max(1 - rc[live] / cands.cost[live], initial=0.0))
+    alone = duals[dom.faces] / dom.face_costs
+    ratio = max(ratio, float(alone.max()))
+    total = float(duals[dom.faces].sum())
+    return total / ratio if ratio > 0 else 0.0
+
+
+def _price(
+    cands: _Candidates,
+    pool: np.ndarray,
+    trials: list[tuple[np.ndarray, np.ndarray]],
+    dom: _Domain,
+) -> np.ndarray | None:
+    """Tighten the domain's bound and add its best columns, pricing with smoothed duals
+    first and the LP's own duals if those find nothing; converged when neither does.
+    Returns the duals that gave the best bound (the next stability centre)."""
+    centre = None
+    for duals, rc in trials:
+        bound = math.ceil(_farley(cands, pool, rc, duals, dom) - 1e-6)
+        if bound > dom.lower:
+            dom.lower, centre = bound, duals
+    if dom.lower >= dom.best:
+        dom.converged = True
+        return centre
+    for _, rc in trials:
+        added = _columns_priced(cands, pool, rc)
+        if added:
+            _columns(dom, added, cands.triangles)
+            return centre
+    dom.converged = True
+    dom.lower = max(dom.lower, math.ceil(dom.lp_value - 1e-6))
+    return centre
+
+
+def _columns_priced(cands: _Candidates, pool: np.ndarray, rc: np.ndarray) -> list[Region]:
+    """The most negative columns, but few that overlap: each round then brings a whole
+    tiling's worth of new regions instead of many variants of one."""
+    added: list[Region] = []
+    used: set[int] = set()
+    for looked, i in enumerate(cands.best(pool, rc)):
+        if len(added) >= BATCH or (added and looked >= EXAMINE):
+            break
+        region = cands.region(i)
+        if region is None or (len(added) >= OVERLAPPING and used & region.faces):
+            continue
+        added.append(region)
+        used |= region.faces
+    return added
+
+
+def _finish(
+    cands: _Candidates, pool: np.ndarray, rc: np.ndarray, dom: _Domain, seconds: float
+) -> None:
+    """Solve the MIP over the generated columns; when it is above a converged LP bound, add
+    every column whose reduced cost could still improve it and solve again (a proof)."""
+    if dom.lower >= dom.best:
+        return
+    value, chosen, optimal = dom.master.solve_mip(seconds)
+    if value < dom.best:
+        dom.best, dom.incumbent = round(value), [dom.regions[j] for j in chosen]
+    if optimal and dom.exhausted and dom.best > dom.lower:
+        live = pool[cands.alive[pool] & (rc[pool] < dom.best - dom.lp_value - EPS)]
+        known = {id(r) for r in dom.regions}
+        extra = [r for r in (cands.region(int(i)) for i in live) if r and id(r) not in known]
+        _columns(dom, extra, cands.triangles)
+        value, chosen, optimal = dom.master.solve_mip(seconds)
+        if value <= dom.best:
+            dom.best, dom.incumbent = round(value), [dom.regions[j] for j in chosen]
+    if optimal and dom.exhausted:
+        dom.lower = dom.best
 
 
 def exact(faces: Faces, time_limit: float = 30.0, triangles: TriangleMode = "split") -> Partition:
     """Fewest patches, with a proven lower bound (optimal when the two meet)."""
     start = time.perf_counter()
-    deadline = start + time_limit
     groups = domains(faces)
     dom_of_face = np.empty(len(faces.faces), dtype=int)
     for k, group in enumerate(groups):
         dom_of_face[list(group)] = k
     cands = _Candidates(faces, dom_of_face, triangles)
     doms: dict[int, _Domain] = {}
-    regions: list[Region] = []
-    lower = 0
-    proven = True
     for k, group in enumerate(groups):
         members = sorted(group)
-        if len(members) == 1:
-            region = face_region(faces, members[0])
-            regions.append(region)
-            lower += region.cost(triangles)
-            continue
-        dom = _Domain(members, {f: i for i, f in enumerate(members)}, _Master(len(members)))
-        dom.regions = [face_region(faces, f) for f in members]
-        dom.master.add(
-            [
-                (float(r.cost(triangles)), np.array([dom.local[f] for f in r.faces]))
-                for r in dom.regions
-            ]
-        )
-        doms[k] = dom
-    by_domain = {k: np.flatnonzero(cands.loops.domain == k) for k in doms}
-    duals = np.zeros(len(faces.faces))
-    while any(not d.converged for d in doms.values()) and time.perf_counter() < deadline:
-        for d in doms.values():
-            if not d.converged:
-                d.lp_value, y = d.master.solve_lp()
-                duals[d.faces] = y
+        doms[k] = _Domain(members, {f: i for i, f in enumerate(members)}, _Master(len(members)))
+        _start(faces, cands, np.flatnonzero(cands.loops.domain == k), doms[k], triangles)
+    pools = {k: np.flatnonzero(cands.loops.domain == k) for k in doms}
+    rc = np.zeros(len(cands.loops))
+    centre = np.zeros(len(faces.faces))
+    # column generation for most of the time, the MIPs in what is left
+    while time.perf_counter() < start + CG_SHARE * time_limit:
+        active = [k for k, d in doms.items() if not d.converged]
+        if not active:
+            break
+        duals = np.zeros(len(faces.faces))
+        for k in active:
+            doms[k].lp_value, y = doms[k].master.solve_lp()
+            duals[doms[k].faces] = y
+        # Wentges smoothing: price at a point between the best-bound duals and the LP's
+        smooth = SMOOTHING * centre + (1 - SMOOTHING) * duals
         rc = cands.reduced_costs(duals)
-        for k, d in doms.items():
-            if d.converged:
-                continue
-            pool = by_domain[k]
-            pool = pool[cands.alive[pool] & (rc[pool] < -EPS)]
-            added: list[tuple[float, np.ndarray]] = []
-            for i in pool[np.argsort(rc[pool], kind="stable")]:
-                region = cands.region(int(i))
-                if region is None:
-                    continue
-                d.regions.append(region)
-                added.append((cands.cost[i], np.array([d.local[f] for f in region.faces])))
-                if len(added) >= BATCH:
-                    break
-            d.master.add(added)
-            d.converged = not added
-    for k, d in doms.items():
-        if d.converged:
-            d.lower = math.ceil(d.lp_value - 1e-6)
-        else:  # Farley's bound from the duals so far
-            pool = by_domain[k][cands.alive[by_domain[k]]]
-            worst = max(1.0, float(np.max(1 - rc[pool] / cands.cost[pool], initial=1.0)))
-            d.lower = math.ceil(d.lp_value / worst - 1e-6)
-        value, chosen, optimal = d.master.solve_mip(deadline - time.perf_counter())
-        best = round(value)
-        if optimal and best > d.lower and d.converged:
-            # any better layout uses only columns whose reduced cost is below the gap
-            pool = by_domain[k]
-            pool = pool[cands.alive[pool] & (rc[pool] < best - d.lp_value - EPS)]
-            extra = []
-            for i in pool:
-                region = cands.region(int(i))
-                if region is not None and not any(region is r for r in d.regions):
-                    d.regions.append(region)
-                    extra.append((cands.cost[i], np.array([d.local[f] for f in region.faces])))
-            d.master.add(extra)
-            value, chosen, optimal = d.master.solve_mip(deadline - time.perf_counter())
-            best = round(value)
-            if optimal:
-                d.lower = best
-        proven &= optimal and best == d.lower
-        lower += d.lower
-        regions += [d.regions[j] for j in chosen]
+        trials = [(smooth, cands.reduced_costs(smooth)), (duals, rc)]
+        for k in active:
+            better = _price(cands, pools[k], trials, doms[k])
+            if better is not None:
+                centre[doms[k].faces] = better[doms[k].faces]
+    for k, dom in doms.items():
+        dom.exhausted = dom.converged
+        left = start + time_limit - time.perf_counter()
+        _finish(cands, pools[k], rc, dom, left / max(1, len(doms) - k))
+    regions = [r for d in doms.values() for r in d.incumbent]
     return Partition(
         regions=tuple(regions),
         method="exact",
@@ -303,6 +460,6 @@ def exact(faces: Faces, time_limit: float = 30.0, triangles: TriangleMode = "spl
             "candidates": len(cands.loops),
             "domains": len(groups),
         },
-        lower_bound=lower,
-        optimal=proven,
+        lower_bound=sum(d.lower for d in doms.values()),
+        optimal=all(d.lower >= d.best for d in doms.values()),
     )
