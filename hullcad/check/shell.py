@@ -37,7 +37,7 @@ from OCP.collections import (
 from OCP.collections import IndexedMap_TopoDS_Shape_TopTools_ShapeMapHasher as ShapeMap
 from OCP.GCPnts import GCPnts_AbscissaPoint
 from OCP.Geom import Geom_BSplineSurface, Geom_Curve
-from OCP.GeomAPI import GeomAPI_ProjectPointOnCurve
+from OCP.GeomAPI import GeomAPI_ProjectPointOnCurve, GeomAPI_ProjectPointOnSurf
 from OCP.GeomConvert import GeomConvert
 from OCP.gp import gp_Pnt, gp_Trsf
 from OCP.GProp import GProp_GProps
@@ -46,7 +46,6 @@ from OCP.TopExp import TopExp
 from OCP.TopoDS import TopoDS, TopoDS_Edge, TopoDS_Face, TopoDS_Iterator, TopoDS_Shape
 from scipy.spatial import cKDTree
 
-from hullcad.check.locate import locate
 from hullcad.check.seams import is_sharp
 from hullcad.exchange import faces_of, read_shape, sew
 from hullcad.exchange.read import BREP_SUFFIXES
@@ -483,6 +482,31 @@ def _face_grid(face: TopoDS_Face) -> tuple[np.ndarray, float]:
     return grid.reshape(-1, 3), float(max(steps))
 
 
+class FaceLocator:
+    """:func:`hullcad.check.locate.locate` on one surface (its distance only), with the
+    surface's and its four sides' projectors built once rather than per point."""
+
+    def __init__(self, surface: Geom_BSplineSurface) -> None:
+        u0, u1, v0, v1 = surface.Bounds()
+        self._surface = GeomAPI_ProjectPointOnSurf()
+        self._surface.Init(surface, u0, u1, v0, v1)
+        self._sides = []
+        for iso in (surface.UIso(u0), surface.UIso(u1), surface.VIso(v0), surface.VIso(v1)):
+            proj = GeomAPI_ProjectPointOnCurve()
+            proj.Init(iso, iso.FirstParameter(), iso.LastParameter())
+            self._sides.append(proj)
+
+    def distance(self, point: np.ndarray) -> float:
+        """Distance from ``point`` to the patch: on its surface or on one of its sides."""
+        p = gp_Pnt(*map(float, point))
+        best = np.inf
+        for proj in (self._surface, *self._sides):
+            proj.Perform(p)
+            if proj.NbPoints():
+                best = min(best, proj.LowerDistance())
+        return float(best)
+
+
 def network_distances(faces: list[TopoDS_Face], points: np.ndarray) -> np.ndarray:
     """Distance (mm) of each point to the nearest face, located on the faces' surfaces.
 
@@ -493,14 +517,14 @@ def network_distances(faces: list[TopoDS_Face], points: np.ndarray) -> np.ndarra
     grids = [_face_grid(f) for f in faces]
     near = np.array([cKDTree(g).query(points)[0] for g, _ in grids])
     steps = np.array([step for _, step in grids])
-    surfaces = [_bspline(f) for f in faces]
+    locators = [FaceLocator(_bspline(f)) for f in faces]
     out = np.empty(len(points))
     for i, p in enumerate(points):
         best = np.inf
         for k in np.argsort(near[:, i]):
             if near[k, i] - steps[k] > best or best <= LOCATED_MM:
                 break
-            best = min(best, locate(surfaces[k], p)[0])
+            best = min(best, locators[k].distance(p))
         out[i] = best
     return out
 

@@ -162,7 +162,13 @@ class _Candidates:
         self.chains: Chains = build_chains(faces, dom_of_face)
         self.loops: Loops = enumerate_loops(self.chains)
         n_faces = len(faces.faces)
-        w = np.zeros((self.tree.orbits, 4))
+        df = faces.dart_face
+        left, right = df[0::2], df[1::2]
+        fence = ~faces.removable & (left >= 0) & (right >= 0) & (left != right)
+        w = np.zeros((self.tree.orbits, 5))
+        # a chine between two faces of a region counts twice, one on its boundary once
+        np.add.at(w[:, 4], left[fence], 1.0)
+        np.add.at(w[:, 4], right[fence], 1.0)
         w[:n_faces, 0] = 1.0
         w[:n_faces, 1] = dom_of_face
         w[:n_faces, 2] = dom_of_face.astype(float) ** 2
@@ -173,11 +179,13 @@ class _Candidates:
         held = held * sign[:, None]
         area = np.rint(held[:, 0]).astype(int)
         d = self.loops.domain.astype(float)
+        on_loop = self._count_on_loops(fence.astype(float))
         self.alive = (
             (area >= 1)
             & np.isclose(held[:, 1], area * d)
             & np.isclose(held[:, 2], area * d * d)
             & np.isclose(held[:, 3], 0.0)
+            & np.isclose(held[:, 4], on_loop)  # no chine inside
         )
         self.sign = sign
         self.area = area
@@ -237,6 +245,12 @@ class _Candidates:
         size = int(self.pos_node.max()) + 1
         keys = np.sort(owner.astype(np.int64) * size + nodes)
         self.alive[todo[np.unique(keys[1:][np.diff(keys) == 0] // size)]] = False
+
+    def _count_on_loops(self, per_edge: np.ndarray) -> np.ndarray:
+        """Sum of an edge quantity over each loop's edges (either direction counts)."""
+        prefix = self.chains.prefix(per_edge[np.arange(2 * len(per_edge)) >> 1])
+        p = prefix[self.loops.ends]
+        return np.abs(p[:, :, 1] - p[:, :, 0]).sum(axis=1)
 
     def reduced_costs(self, duals: np.ndarray) -> np.ndarray:
         """Cost minus the duals of the faces each loop holds, for every loop."""
