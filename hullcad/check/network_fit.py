@@ -8,7 +8,10 @@ import numpy as np
 
 from hullcad.check.locate import locate
 from hullcad.network.faces import Faces
-from hullcad.surface.patch import Patch
+from hullcad.surface.patch import Patch, project
+
+#: points projected farther than this (model units) are looked for again, globally
+RECHECK = 1e-6
 
 
 def network_distances(faces: Faces, patches: list[Patch]) -> tuple[np.ndarray, dict[str, float]]:
@@ -19,7 +22,8 @@ def network_distances(faces: Faces, patches: list[Patch]) -> tuple[np.ndarray, d
         for f in patch.region.faces:
             region_patches[f].append(k)
     df = faces.dart_face
-    best: dict[tuple[float, float, float], tuple[float, int]] = {}
+    index: dict[tuple[float, float, float], int] = {}
+    per_patch_points: dict[int, list[int]] = defaultdict(list)
     for e in faces.graph.edges:
         near = {
             k
@@ -29,11 +33,22 @@ def network_distances(faces: Faces, patches: list[Patch]) -> tuple[np.ndarray, d
         }
         for p in e.points:
             key = (float(p[0]), float(p[1]), float(p[2]))
+            i = index.setdefault(key, len(index))
             for k in near:
-                d = locate(patches[k].surface, p)[0]
-                if key not in best or d < best[key][0]:
-                    best[key] = (d, k)
+                per_patch_points[k].append(i)
+    points = np.array(list(index), dtype=float).reshape(-1, 3)
+    best = np.full(len(points), np.inf)
+    owner = np.full(len(points), -1)
+    for k, ids in per_patch_points.items():
+        ids_arr = np.unique(ids)
+        _, _, dist = project(patches[k].surface, points[ids_arr])
+        for j in np.flatnonzero(dist > RECHECK):  # on a side, or a poor local start
+            dist[j] = min(dist[j], locate(patches[k].surface, points[ids_arr[j]])[0])
+        better = dist < best[ids_arr]
+        best[ids_arr[better]] = dist[better]
+        owner[ids_arr[better]] = k
     per_patch: dict[str, float] = {p.name: 0.0 for p in patches}
-    for d, k in best.values():
-        per_patch[patches[k].name] = max(per_patch[patches[k].name], d)
-    return np.array([d for d, _ in best.values()]), per_patch
+    for d, k in zip(best, owner, strict=True):
+        if k >= 0:
+            per_patch[patches[k].name] = max(per_patch[patches[k].name], float(d))
+    return best, per_patch

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from OCP.BRep import BRep_Tool
+from OCP.BRep import BRep_Builder, BRep_Tool
 from OCP.BRepAdaptor import BRepAdaptor_Curve
 from OCP.BRepBuilderAPI import (
     BRepBuilderAPI_MakeFace,
@@ -34,7 +34,7 @@ from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt, gp_Trsf
 from OCP.GProp import GProp_GProps
 from OCP.TopAbs import TopAbs_COMPOUND, TopAbs_EDGE, TopAbs_FACE, TopAbs_SHELL
 from OCP.TopExp import TopExp
-from OCP.TopoDS import TopoDS, TopoDS_Edge, TopoDS_Face, TopoDS_Iterator, TopoDS_Shape
+from OCP.TopoDS import TopoDS, TopoDS_Edge, TopoDS_Face, TopoDS_Iterator, TopoDS_Shape, TopoDS_Shell
 from scipy.spatial import cKDTree
 
 from hullcad.exchange.read import ExchangeError
@@ -156,6 +156,12 @@ def _single_shell(shape: TopoDS_Shape) -> TopoDS_Shape:
             it.Next()
         if len(children) == 1:
             shape = children[0]
+    if shape.ShapeType() == TopAbs_FACE:  # sewing one face gives the face: make it a shell
+        shell = TopoDS_Shell()
+        builder = BRep_Builder()
+        builder.MakeShell(shell)
+        builder.Add(shell, shape)
+        return shell
     return TopoDS.Shell(shape) if shape.ShapeType() == TopAbs_SHELL else shape
 
 

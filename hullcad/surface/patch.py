@@ -13,9 +13,10 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 from OCP.Geom import Geom_BSplineCurve, Geom_BSplineSurface
-from OCP.GeomAPI import GeomAPI_ProjectPointOnSurf
 from OCP.GeomFill import GeomFill_BSplineCurves, GeomFill_CoonsStyle
-from OCP.gp import gp_Pnt
+from OCP.gp import gp_Pnt, gp_Pnt2d
+from OCP.ShapeAnalysis import ShapeAnalysis_Surface
+from scipy.spatial import cKDTree
 
 from hullcad.network.faces import Faces
 from hullcad.network.graph import CurveGraph
@@ -31,6 +32,8 @@ SideRef = tuple[int, int, int]  # polycurve, first point, last point
 PLANE_SAMPLES = 8
 #: curves crossing at less than about 6 degrees do not define a tangent plane
 MIN_CROSSING_SINE = 0.1
+#: samples per direction seeding the projection of points onto a patch
+GRID = 40
 #: knot spans a patch gets at least in each direction, so that its sides can meet their planes
 MIN_SPANS = 4
 
@@ -80,18 +83,27 @@ def interior_points(faces: Faces, region: Region) -> np.ndarray:
 
 
 def project(surface: Geom_BSplineSurface, points: np.ndarray) -> tuple[np.ndarray, ...]:
-    """Parameters (u, v) of each point's nearest point on the surface, and the distances."""
-    u, v, dist = np.empty(len(points)), np.empty(len(points)), np.empty(len(points))
-    proj = GeomAPI_ProjectPointOnSurf()
+    """Parameters (u, v) of each point's nearest point on the surface, and the distances.
+
+    Seeded from the nearest of a grid of surface samples, then refined locally
+    (``ShapeAnalysis_Surface.NextValueOfUV``): a global projection per point is far slower
+    on surfaces with many poles."""
+    if not len(points):
+        return np.zeros(0), np.zeros(0), np.zeros(0)
     u0, u1, v0, v1 = surface.Bounds()
-    proj.Init(surface, u0, u1, v0, v1)
+    gu, gv = np.meshgrid(np.linspace(u0, u1, GRID), np.linspace(v0, v1, GRID), indexing="ij")
+    net = to_net(surface)
+    samples = net.evaluate(gu.ravel(), gv.ravel())
+    _, nearest = cKDTree(samples).query(points)
+    analysis = ShapeAnalysis_Surface(surface)
+    precision = 1e-9 * float(np.ptp(samples, axis=0).max() or 1.0)
+    u, v = np.empty(len(points)), np.empty(len(points))
     for k, p in enumerate(points):
-        proj.Perform(gp_Pnt(*map(float, p)))
-        if proj.NbPoints():
-            u[k], v[k] = proj.LowerDistanceParameters()
-            dist[k] = proj.LowerDistance()
-        else:
-            u[k], v[k], dist[k] = (u0 + u1) / 2, (v0 + v1) / 2, np.inf
+        seed = gp_Pnt2d(float(gu.ravel()[nearest[k]]), float(gv.ravel()[nearest[k]]))
+        uv = analysis.NextValueOfUV(seed, gp_Pnt(*map(float, p)), precision, -1.0)
+        u[k], v[k] = uv.X(), uv.Y()
+    u, v = np.clip(u, u0, u1), np.clip(v, v0, v1)
+    dist = np.linalg.norm(net.evaluate(u, v) - points, axis=1)
     return u, v, dist
 
 
