@@ -66,9 +66,12 @@ def test_every_method_gives_a_valid_layout(seed: int, triangles: str) -> None:
 def test_ga_and_joint_give_valid_layouts(seed: int) -> None:
     faces = small_faces(seed, 4)
     quick = GAParameters(generations=60, stall=20)
+    best = partition(faces, "exact").patches
     for result in (genetic(faces, seed=seed, params=quick), joint(faces, seed=seed, params=quick)):
         check_layout(faces, result)
-        assert partition(faces, "exact").patches <= result.patches
+        # exact is optimal among layouts whose merged regions have at most five sides
+        if all(len(r.faces) == 1 or r.side_count <= 5 for r in result.regions):
+            assert best <= result.patches
 
 
 def best_in_model(faces: Faces) -> int:
