@@ -306,8 +306,10 @@ def test_pyiges_surfaces_meet_along_shared_sides(
                         shared_points += 1
                         worst = max(worst, d)
                         neighbours[i].add(j)
+    if len(surfaces) == 1:
+        assert shared_points == 0  # one patch: no side to share
+        return
     assert shared_points > 0
     assert worst <= COINCIDE_MM, f"shared sides {worst:.3g} mm apart"
-    if len(surfaces) > 1:
-        assert all(neighbours.values()), "every patch shares a side with another"
-        assert all(i in neighbours[j] for i in neighbours for j in neighbours[i])
+    assert all(neighbours.values()), "every patch shares a side with another"
+    assert all(i in neighbours[j] for i in neighbours for j in neighbours[i])

@@ -70,18 +70,16 @@ class _Master:
     def __init__(self, rows: int) -> None:
         self.rows = rows
         self.columns: list[tuple[float, np.ndarray]] = []
-        self.lp = self._model(covering=True)
+        self.lp = self._model()
 
-    def _model(self, covering: bool = False) -> highspy.Highs:
-        """Every face in exactly one region; or, for the LP, in at least one (set covering:
-        its duals are never negative, which keeps column generation from stalling, and its
-        value is still a lower bound for every partition)."""
+    def _model(self) -> highspy.Highs:
+        """Every face in exactly one region."""
         h = _quiet_highs()
         ones = np.ones(self.rows)
         h.addRows(
             self.rows,
             ones,
-            np.full(self.rows, highspy.kHighsInf) if covering else ones,
+            ones,
             0,
             np.zeros(self.rows, dtype=np.int32),
             np.zeros(0, dtype=np.int32),
