@@ -43,11 +43,13 @@ def run(name: str, methods: set[str]) -> list[dict[str, object]]:
         rows.append(
             {
                 "fixture": name,
-                "method": label,
                 **result.summary(),
+                "method": label,
                 "method_options": options,
                 "all_four_sided_after_split": True,
-                "decrease_pct": round(100 * (1 - result.patches / len(faces)), 1),
+                # the thesis's figure: faces merged away (regions against faces)
+                "decrease_pct": round(100 * (1 - len(result.regions) / len(faces)), 1),
+                "patch_decrease_pct": round(100 * (1 - result.patches / len(faces)), 1),
             }
         )
     exact = next((r for r in rows if r["method"] == "exact"), None)
