@@ -11,12 +11,11 @@ Usage: ``python scripts/bench_check.py [--hulls NAME ...] [--repeat N] [--json P
 from __future__ import annotations
 
 import argparse
-import json
-import platform
 import tempfile
 import time
 from pathlib import Path
 
+from benchout import save
 from rich.console import Console
 from rich.table import Table
 
@@ -101,11 +100,7 @@ def main() -> None:
         ]
         table.add_row(*cells)
     Console(width=200).print(table)
-    machine = f"{platform.machine()}, {platform.node()}, Python {platform.python_version()}"
-    args.json.parent.mkdir(parents=True, exist_ok=True)
-    body = {"machine": machine, "repeat": args.repeat, "rows": rows}
-    args.json.write_text(json.dumps(body, indent=2) + "\n")
-    print(f"machine: {machine}; JSON: {args.json}")
+    save(args.json, {"repeat": args.repeat, "rows": rows})
 
 
 if __name__ == "__main__":

@@ -7,15 +7,12 @@ Memory is the process's peak resident size after each stage (it only grows), in 
 from __future__ import annotations
 
 import argparse
-import json
-import platform
 import resource
 import tempfile
 import time
 from pathlib import Path
 
-from rich.console import Console
-from rich.table import Table
+from benchout import print_table, save
 
 from hullcad.convert import STAGES, convert, write
 from hullcad.network import read_network
@@ -75,16 +72,8 @@ def main() -> None:
         "peak_mb",
         "network_max_mm",
     ]
-    table = Table(title="convert: seconds per stage and peak memory")
-    for key in keys:
-        table.add_column(key, justify="right")
-    for row in rows:
-        table.add_row(*(str(row.get(k, "")) for k in keys))
-    Console(width=200).print(table)
-    machine = f"{platform.machine()}, {platform.node()}, Python {platform.python_version()}"
-    args.json.parent.mkdir(parents=True, exist_ok=True)
-    args.json.write_text(json.dumps({"machine": machine, "rows": rows}, indent=2) + "\n")
-    print(f"machine: {machine}; JSON: {args.json}")
+    print_table("convert: seconds per stage and peak memory", keys, rows)
+    save(args.json, {"rows": rows})
 
 
 if __name__ == "__main__":

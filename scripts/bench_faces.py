@@ -3,13 +3,10 @@
 from __future__ import annotations
 
 import argparse
-import json
-import platform
 import time
 from pathlib import Path
 
-from rich.console import Console
-from rich.table import Table
+from benchout import print_table, save
 
 from hullcad.network import build_graph, find_faces, read_network
 
@@ -46,18 +43,8 @@ def main() -> None:
     parser.add_argument("--json", type=Path, default=ROOT / "bench-results" / "faces.json")
     args = parser.parse_args()
     rows = [bench(p) for p in sorted((ROOT / "fixtures").glob("*.hcn"))]
-    table = Table(title="read + faces per fixture (best of 3)")
-    for key in rows[0]:
-        table.add_column(key, justify="right")
-    for row in rows:
-        table.add_row(*(str(v) for v in row.values()))
-    Console(width=200).print(table)
-    machine = (
-        f"{platform.machine()}, {platform.processor() or 'cpu'}, Python {platform.python_version()}"
-    )
-    args.json.parent.mkdir(parents=True, exist_ok=True)
-    args.json.write_text(json.dumps({"machine": machine, "rows": rows}, indent=2) + "\n")
-    print(f"machine: {machine}; JSON: {args.json}")
+    print_table("read + faces per fixture (best of 3)", list(rows[0]), rows)
+    save(args.json, {"rows": rows})
 
 
 if __name__ == "__main__":

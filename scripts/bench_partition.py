@@ -8,12 +8,9 @@ shuffled order. Ratios are each method's patches and seconds over exact's, in th
 from __future__ import annotations
 
 import argparse
-import json
-import platform
 from pathlib import Path
 
-from rich.console import Console
-from rich.table import Table
+from benchout import print_table, save
 
 from hullcad.network import faces_of, read_network
 from hullcad.partition import partition
@@ -67,7 +64,6 @@ def main() -> None:
     parser.add_argument("--methods", nargs="*", default=[m for m, _ in RUNS])
     args = parser.parse_args()
     rows = [r for name in args.hulls for r in run(name, set(args.methods))]
-    table = Table(title="partition: every method on every fixture")
     keys = [
         "fixture",
         "method",
@@ -81,15 +77,8 @@ def main() -> None:
         "patch_ratio",
         "time_ratio",
     ]
-    for key in keys:
-        table.add_column(key, justify="right")
-    for row in rows:
-        table.add_row(*(str(row.get(k, "")) for k in keys))
-    Console(width=200).print(table)
-    machine = f"{platform.machine()}, {platform.node()}, Python {platform.python_version()}"
-    args.json.parent.mkdir(parents=True, exist_ok=True)
-    args.json.write_text(json.dumps({"machine": machine, "rows": rows}, indent=2) + "\n")
-    print(f"machine: {machine}; JSON: {args.json}")
+    print_table("partition: every method on every fixture", keys, rows)
+    save(args.json, {"rows": rows})
 
 
 if __name__ == "__main__":
