@@ -17,6 +17,7 @@ from collections import defaultdict
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.sparse import csr_matrix
 
 from hullcad.network.faces import Faces
 
@@ -105,6 +106,17 @@ class Loops:
         """What each loop holds on its left, for prefix sums of a potential."""
         p = prefix[self.ends]  # (n, SIDES, 2, ...)
         return (p[:, :, 1] - p[:, :, 0]).sum(axis=1)
+
+    def incidence(self, which: np.ndarray, positions: int) -> csr_matrix:
+        """Some loops as rows of +1 at their sides' ends and -1 at their starts, so that
+        ``incidence @ prefix`` sums a potential over each loop at sparse-product speed."""
+        ends = self.ends[which]
+        n = len(which)
+        rows = np.repeat(np.arange(n), 2 * SIDES)
+        cols = ends.reshape(n, -1).ravel()
+        vals = np.tile(np.tile([-1.0, 1.0], SIDES), n)
+        # empty sides (start == end) cancel when duplicates are summed
+        return csr_matrix((vals, (rows, cols)), shape=(n, positions))
 
 
 def enumerate_loops(chains: Chains) -> Loops:

@@ -1,0 +1,263 @@
+"""Candidate regions of the exact partitioner: loops of polycurve pieces that bound a disk.
+
+Every loop of three to five sides (:mod:`loops`) is checked at once through dart potentials
+(:mod:`potential`): it must hold at least one face, no open boundary and no chine inside
+(faces of two domains would hold the chine between them). Which faces a loop holds is found
+by parity (Jordan): a face is inside when the dual-tree path from it to the root, an open
+boundary outside every region, crosses the loop an odd number of times; over the tree's
+preorder that is one cumulative sum per loop, so thousands of columns are made at once.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.sparse import csr_matrix
+
+from hullcad.network.corners import corner_nodes, sides
+from hullcad.network.faces import Faces
+from hullcad.partition.loops import Chains, Loops, build_chains, enumerate_loops
+from hullcad.partition.model import Region, TriangleMode, patch_cost
+from hullcad.partition.potential import DualTree, dual_tree, potential
+
+#: loops screened for simplicity, or made into columns, at a time
+SCREEN = 4000
+#: columns made at most for a greedy starting layout
+GREEDY_BUILDS = 400
+
+
+def _preorder(tree: DualTree) -> tuple[np.ndarray, np.ndarray]:
+    """Each orbit's subtree as the interval [tin, tout) of a preorder of the dual tree."""
+    size = np.ones(tree.orbits, dtype=int)
+    for o in tree.order:  # leaves first
+        if tree.parent[o] >= 0:
+            size[tree.parent[o]] += size[o]
+    tin = np.zeros(tree.orbits, dtype=int)
+    free = tin.copy()  # the next free preorder slot below each orbit
+    at = 0
+    for o in tree.order[::-1]:  # parents before children
+        p = tree.parent[o]
+        if p < 0:
+            tin[o], at = at, at + size[o]
+        else:
+            tin[o] = free[p]
+            free[p] += size[o]
+        free[o] = tin[o] + 1
+    return tin, tin + size
+
+
+@dataclass(frozen=True, eq=False)
+class Pool:
+    """One domain's candidate loops and their incidence on chain positions (for sums)."""
+
+    domain: int
+    loops: np.ndarray
+    incidence: csr_matrix
+
+    def __len__(self) -> int:
+        return len(self.loops)
+
+
+class Candidates:
+    """The loops of every domain, which of them bound a region, and what they hold."""
+
+    def __init__(self, faces: Faces, dom_of_face: np.ndarray, triangles: TriangleMode) -> None:
+        self.faces = faces
+        self.triangles = triangles
+        self.tree = dual_tree(faces)
+        self.chains: Chains = build_chains(faces, dom_of_face)
+        self.loops: Loops = enumerate_loops(self.chains)
+        self.positions = int(self.chains.offset[-1])
+        n_faces = len(faces.faces)
+        df = faces.dart_face
+        left, right = df[0::2], df[1::2]
+        fence = ~faces.removable & (left >= 0) & (right >= 0) & (left != right)
+        w = np.zeros((self.tree.orbits, 3))
+        # a chine between two faces of a region counts twice, one on its boundary once
+        np.add.at(w[:, 2], left[fence], 1.0)
+        np.add.at(w[:, 2], right[fence], 1.0)
+        w[:n_faces, 0] = 1.0
+        w[n_faces:, 1] = 1.0  # boundary loops: a region must hold none
+        w[self.tree.roots, 1] = 0.0
+        held = self.loops.sums(self.chains.prefix(potential(self.tree, w)))
+        self.sign = np.sign(held[:, 0])
+        held *= self.sign[:, None]
+        self.area = np.rint(held[:, 0]).astype(int)
+        on_loop = self._count_on_loops(fence.astype(float))
+        self.alive = (
+            (self.area >= 1)
+            & np.isclose(held[:, 1], 0.0)
+            & np.isclose(held[:, 2], on_loop)  # no chine inside
+        )
+        self.cost = np.array([patch_cost(k, triangles) for k in range(6)], float)[
+            self.loops.sides
+        ]
+        self.same_curve = self._same_curve_junctions()
+        self.screened = np.zeros(len(self.loops), dtype=bool)
+        self.columns: dict[int, np.ndarray | None] = {}
+        self.pos_node = np.array([n for nodes in self.chains.nodes for n in nodes], dtype=int)
+        # the edge from each chain position to the next (-1 at a chain's last node)
+        self.pos_edge = np.full(self.positions, -1)
+        for k, darts in enumerate(self.chains.darts):
+            at = self.chains.offset[k]
+            self.pos_edge[at : at + len(darts)] = np.asarray(darts, dtype=int) >> 1
+        self.tin, self.tout = _preorder(self.tree)
+        self.edge_child = np.full(len(faces.graph.edges), -1)
+        child = np.flatnonzero(self.tree.parent >= 0)
+        self.edge_child[self.tree.parent_dart[child] >> 1] = child
+
+    def pool(self, domain: int) -> Pool:
+        """The live loops of one domain."""
+        loops = np.flatnonzero((self.loops.domain == domain) & self.alive)
+        return Pool(domain, loops, self.loops.incidence(loops, self.positions))
+
+    def held_sums(self, pool: Pool, weights: np.ndarray) -> np.ndarray:
+        """The face weights each loop of ``pool`` holds."""
+        prefix = self.chains.prefix(potential(self.tree, weights))
+        return self.sign[pool.loops] * (pool.incidence @ prefix)
+
+    def reduced_costs(self, pool: Pool, duals: np.ndarray) -> np.ndarray:
+        """Cost minus the duals of the faces each loop of ``pool`` holds."""
+        return self.cost[pool.loops] - self.held_sums(pool, duals)
+
+    def best(self, pool: Pool, rc: np.ndarray, count: int, skip: set[int]) -> list[int]:
+        """Up to ``count`` loops of ``pool`` that price out (``rc`` < 0) and bound regions,
+        most negative first, leaving out those in ``skip``."""
+        order = np.flatnonzero(rc < -1e-7)
+        order = pool.loops[order[np.argsort(rc[order], kind="stable")]]
+        found: list[int] = []
+        for at in range(0, len(order), SCREEN):
+            part = np.array([i for i in order[at : at + SCREEN] if int(i) not in skip], int)
+            self.make(part)
+            found += [int(i) for i in part if self.alive[i]][: count - len(found)]
+            if len(found) >= count:
+                break
+        return found
+
+    def greedy(self, pool: Pool, budget: int = GREEDY_BUILDS) -> list[int]:
+        """Disjoint loops taken by cost per face, best first, each pick leaving only the
+        loops that hold none of the faces taken: a starting layout and incumbent."""
+        keep = self.alive[pool.loops] & (self.cost[pool.loops] < self.area[pool.loops])
+        order = np.flatnonzero(keep)  # better than the faces alone
+        loops = pool.loops[order]
+        order = order[np.lexsort((-self.area[loops], self.cost[loops] / self.area[loops]))]
+        covered = np.zeros(len(self.faces.faces))
+        taken: list[int] = []
+        builds = 0
+        while len(order) and builds < budget:
+            part = pool.loops[order[:SCREEN]]
+            self.make(part)
+            ok = np.flatnonzero(self.alive[part])
+            builds += (ok[0] + 1) if len(ok) else len(part)
+            if not len(ok):
+                order = order[len(part) :]
+                continue
+            i = int(part[ok[0]])
+            taken.append(i)
+            covered[self.columns[i]] = 1.0
+            held = self.held_sums(pool, covered)[order]
+            order = order[np.isclose(held, 0.0)]
+        return taken
+
+    def make(self, indices: np.ndarray) -> None:
+        """The faces each loop holds, for loops not yet made; loops that meet themselves or
+        whose corners are not their sides are dropped."""
+        todo = np.array([i for i in indices if int(i) not in self.columns], dtype=int)
+        self._screen(todo)
+        for at in range(0, len(todo), SCREEN):
+            part = todo[at : at + SCREEN]
+            part = part[self.alive[part]]
+            for i, inside in zip(part, self.held(part), strict=True):
+                held = np.flatnonzero(inside)
+                ok = len(held) == self.area[i]
+                if ok and self.same_curve[i]:
+                    corners = corner_nodes(self.faces.graph, self.loop(int(i)))
+                    ok = len(corners) == self.loops.sides[i]
+                self.columns[int(i)] = held if ok else None
+                self.alive[i] = ok
+        for i in todo:
+            self.columns.setdefault(int(i), None)
+
+    def _screen(self, indices: np.ndarray) -> None:
+        """Drop loops that meet themselves: curves cross only at nodes, so such a loop visits
+        a node twice."""
+        todo = indices[~self.screened[indices]]
+        self.screened[todo] = True
+        if not len(todo):
+            return
+        owner, nodes, _ = self._walk(todo)
+        size = int(self.pos_node.max()) + 1
+        keys = np.sort(owner.astype(np.int64) * size + nodes)
+        self.alive[todo[np.unique(keys[1:][np.diff(keys) == 0] // size)]] = False
+
+    def _walk(self, indices: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Every step of the loops' sides: the loop it belongs to, the node it leaves, the
+        edge it walks."""
+        ends = self.loops.ends[indices]  # (n, SIDES, 2)
+        start, stop = ends[..., 0].ravel(), ends[..., 1].ravel()
+        length = np.abs(stop - start)
+        owner = np.repeat(np.repeat(np.arange(len(indices)), ends.shape[1]), length)
+        sign = np.repeat(np.sign(stop - start), length)
+        within = np.arange(length.sum()) - np.repeat(np.cumsum(length) - length, length)
+        at = np.repeat(start, length) + sign * within
+        # the edge walked from position p in direction s joins p and p + s
+        return owner, self.pos_node[at], self.pos_edge[at + np.minimum(sign, 0)]
+
+    def held(self, indices: np.ndarray) -> np.ndarray:
+        """Which faces each loop holds, one boolean row per loop, by crossing parity."""
+        owner, _, edge = self._walk(indices)
+        child = self.edge_child[edge]
+        owner, child = owner[child >= 0], child[child >= 0]
+        flips = np.zeros((len(indices), self.tree.orbits + 1), dtype=np.uint8)
+        np.add.at(flips, (owner, self.tin[child]), 1)
+        np.add.at(flips, (owner, self.tout[child]), 1)
+        parity = np.cumsum(flips, axis=1, dtype=np.uint8) & 1
+        return parity[:, self.tin[: len(self.faces.faces)]].astype(bool)
+
+    def loop(self, i: int) -> list[int]:
+        """Loop ``i``'s darts, counter-clockwise around what it holds."""
+        chains = self.chains
+        loop: list[int] = []
+        for start, end in self.loops.ends[i]:
+            if start == end:
+                continue
+            k = int(np.searchsorted(chains.offset, start, side="right") - 1)
+            a, b = start - chains.offset[k], end - chains.offset[k]
+            darts = chains.darts[k]
+            loop += list(darts[a:b]) if a < b else [d ^ 1 for d in reversed(darts[b:a])]
+        return [d ^ 1 for d in reversed(loop)] if self.sign[i] < 0 else loop
+
+    def region(self, i: int) -> Region:
+        """The region of a loop made into a column."""
+        held = self.columns[i]
+        assert held is not None, "only loops that bound a region are made regions"
+        g = self.faces.graph
+        loop = self.loop(i)
+        return Region(
+            faces=frozenset(held.tolist()),
+            loop=tuple(loop),
+            corners=corner_nodes(g, loop),
+            sides=tuple(tuple(s) for s in sides(g, loop)),
+        )
+
+    def _same_curve_junctions(self) -> np.ndarray:
+        """Loops where two consecutive sides lie on one polycurve (a closed curve's seam):
+        only there may a junction fail to be a corner, so only those are checked one by one."""
+        curve_of_chain = np.array(
+            [self.faces.graph.edges[d[0] >> 1].curve for d in self.chains.darts], dtype=int
+        )
+        chains = self.loops.chains
+        curve = np.where(chains >= 0, curve_of_chain[chains], -1)
+        same = np.zeros(len(self.loops), dtype=bool)
+        for s in range(3, 6):
+            rows = self.loops.sides == s
+            c = curve[rows, :s]
+            same[rows] = (c == np.roll(c, -1, axis=1)).any(axis=1)
+        return same
+
+    def _count_on_loops(self, per_edge: np.ndarray) -> np.ndarray:
+        """Sum of an edge quantity over each loop's edges (either direction counts)."""
+        prefix = self.chains.prefix(per_edge[np.arange(2 * len(per_edge)) >> 1])
+        p = prefix[self.loops.ends]
+        return np.abs(p[:, :, 1] - p[:, :, 0]).sum(axis=1)
