@@ -10,6 +10,7 @@ preorder that is one cumulative sum per loop, so thousands of columns are made a
 
 from __future__ import annotations
 
+from collections import defaultdict
 from dataclasses import dataclass
 
 import numpy as np
@@ -242,22 +243,35 @@ class Candidates:
         )
 
     def _same_curve_junctions(self) -> np.ndarray:
-        """Loops where two consecutive sides lie on one polycurve (a closed curve's seam):
-        only there may a junction fail to be a corner, so only those are checked one by one."""
-        curve_of_chain = np.array(
-            [self.faces.graph.edges[d[0] >> 1].curve for d in self.chains.darts], dtype=int
-        )
-        chains = self.loops.chains
-        curve = np.where(chains >= 0, curve_of_chain[chains], -1)
+        """Loops where two consecutive sides meet on one polycurve that has no knuckle there
+        (a closed curve's seam): only there may a junction fail to be a corner, so only
+        those loops are checked one by one."""
+        g = self.faces.graph
+        chains = self.chains
+        curve = [g.edges[d[0] >> 1].curve for d in chains.darts]
+        through: dict[tuple[int, int], list[int]] = defaultdict(list)
+        for k, nodes in enumerate(chains.nodes):
+            for v in nodes:
+                through[(curve[k], v)].append(k)
+        pairs = np.zeros((len(curve) + 1, len(curve) + 1), dtype=bool)  # row -1: no chain
+        for (c, v), ks in through.items():
+            if len(ks) > 1 and c not in g.knuckles[v]:
+                pairs[np.ix_(ks, ks)] = True
+        np.fill_diagonal(pairs, False)
         same = np.zeros(len(self.loops), dtype=bool)
         for s in range(3, 6):
-            rows = self.loops.sides == s
-            c = curve[rows, :s]
-            same[rows] = (c == np.roll(c, -1, axis=1)).any(axis=1)
+            rows = np.flatnonzero(self.loops.sides == s)
+            c = self.loops.chains[rows, :s]
+            same[rows] = pairs[c, np.roll(c, -1, axis=1)].any(axis=1)
         return same
 
     def _count_on_loops(self, per_edge: np.ndarray) -> np.ndarray:
-        """Sum of an edge quantity over each loop's edges (either direction counts)."""
+        """Sum of a non-negative edge quantity over each loop's edges (either direction
+        counts), computed only for loops with a side on a chain where it is not zero."""
         prefix = self.chains.prefix(per_edge[np.arange(2 * len(per_edge)) >> 1])
-        p = prefix[self.loops.ends]
-        return np.abs(p[:, :, 1] - p[:, :, 0]).sum(axis=1)
+        some = np.array([per_edge[np.asarray(d) >> 1].any() for d in self.chains.darts] + [False])
+        rows = np.flatnonzero(some[self.loops.chains].any(axis=1))
+        p = prefix[self.loops.ends[rows]]
+        out = np.zeros(len(self.loops))
+        out[rows] = np.abs(p[:, :, 1] - p[:, :, 0]).sum(axis=1)
+        return out

@@ -13,8 +13,8 @@ Not enumerated: loops whose opposite sides lie on one chain or that use one chai
 
 from __future__ import annotations
 
-from collections import defaultdict
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from scipy.sparse import csr_matrix
@@ -102,213 +102,209 @@ class Loops:
     def __len__(self) -> int:
         return len(self.domain)
 
-    def sums(self, prefix: np.ndarray) -> np.ndarray:
-        """What each loop holds on its left, for prefix sums of a potential."""
-        p = prefix[self.ends]  # (n, SIDES, 2, ...)
-        return (p[:, :, 1] - p[:, :, 0]).sum(axis=1)
+    @cached_property
+    def incidence(self) -> csr_matrix:
+        """Loops as rows of -1 at their sides' starts and +1 at their ends, so that
+        ``incidence @ prefix`` sums a potential over every loop at sparse-product speed.
+        Empty sides (start == end) cancel: duplicate entries add up in a product."""
+        n = len(self.domain)
+        positions = int(self.ends.max()) + 1 if n else 0
+        signs = np.empty(2 * SIDES * n)
+        signs[0::2], signs[1::2] = -1.0, 1.0
+        return csr_matrix(
+            (
+                signs,
+                self.ends.reshape(-1).astype(np.int32),
+                np.arange(0, 2 * SIDES * n + 1, 2 * SIDES, dtype=np.int64),
+            ),
+            shape=(n, positions),
+        )
 
-    def incidence(self, which: np.ndarray, positions: int) -> csr_matrix:
-        """Some loops as rows of +1 at their sides' ends and -1 at their starts, so that
-        ``incidence @ prefix`` sums a potential over each loop at sparse-product speed."""
-        ends = self.ends[which]
-        n = len(which)
-        rows = np.repeat(np.arange(n), 2 * SIDES)
-        cols = ends.reshape(n, -1).ravel()
-        vals = np.tile(np.tile([-1.0, 1.0], SIDES), n)
-        # empty sides (start == end) cancel when duplicates are summed
-        return csr_matrix((vals, (rows, cols)), shape=(n, positions))
+    def sums(self, prefix: np.ndarray, rows: slice = slice(None)) -> np.ndarray:
+        """What the loops (or a run of them) hold on their left, for prefix sums of a
+        potential."""
+        matrix = self.incidence if rows == slice(None) else self.incidence[rows]
+        return matrix @ prefix[: matrix.shape[1]]
 
 
-def enumerate_loops(chains: Chains) -> Loops:
-    """Every three-, four- and five-sided loop of chains within each domain."""
-    meets: dict[int, dict[int, list[tuple[int, int]]]] = defaultdict(lambda: defaultdict(list))
-    by_node: dict[tuple[int, int], list[tuple[int, int]]] = defaultdict(list)
-    for k, nodes in enumerate(chains.nodes):
-        for i, n in enumerate(nodes):
-            by_node[(int(chains.domain[k]), n)].append((k, i))
-    for members in by_node.values():
-        for ka, ia in members:
-            for kb, ib in members:
-                if ka != kb:
-                    meets[ka][kb].append((ia, ib))
-    out_domain: list[np.ndarray] = []
-    out_sides: list[np.ndarray] = []
-    out_chains: list[np.ndarray] = []
-    out_ends: list[np.ndarray] = []
-    off = chains.offset
-    for a in sorted(meets):
-        for c in sorted(meets):
-            if c <= a or chains.domain[c] != chains.domain[a]:
-                continue
-            common = sorted(set(meets[a]) & set(meets[c]) - {a, c})
-            # entries: chain b meeting a at (pa, pb_a) and c at (pc, pb_c)
-            rows = [
-                (b, pa, pba, pc, pbc)
-                for b in common
-                for pa, pba in meets[a][b]
-                for pc, pbc in meets[c][b]
-                if pba != pbc
-            ]
-            if rows:
-                _quads(
-                    np.array(rows),
-                    a,
-                    c,
-                    off,
-                    chains.domain[a],
-                    out_domain,
-                    out_sides,
-                    out_chains,
-                    out_ends,
-                )
-            if rows:
-                _pentagons(
-                    meets,
-                    np.array(rows),
-                    a,
-                    c,
-                    off,
-                    chains.domain[a],
-                    out_domain,
-                    out_sides,
-                    out_chains,
-                    out_ends,
-                )
-            if c in meets[a]:
-                _triangles(
-                    meets, a, c, off, chains.domain[a], out_domain, out_sides, out_chains, out_ends
-                )
-    if not out_domain:
-        empty = np.zeros(0, dtype=int)
-        return Loops(empty, empty, np.zeros((0, SIDES), int), np.zeros((0, SIDES, 2), int))
-    return Loops(
-        domain=np.concatenate(out_domain),
-        sides=np.concatenate(out_sides),
-        chains=np.concatenate(out_chains),
-        ends=np.concatenate(out_ends),
+def _join(left: np.ndarray, right: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Every index pair (i, j) with ``left[i] == right[j]`` (an equi-join on int keys)."""
+    order = np.argsort(right, kind="stable")
+    keys = right[order]
+    lo = np.searchsorted(keys, left, "left")
+    count = np.searchsorted(keys, left, "right") - lo
+    i = np.repeat(np.arange(len(left)), count)
+    within = np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count)
+    return i, order[np.repeat(lo, count) + within]
+
+
+@dataclass(frozen=True)
+class _Table:
+    """Rows of named integer columns, filtered and joined as whole arrays."""
+
+    cols: dict[str, np.ndarray]
+
+    def __getattr__(self, name: str) -> np.ndarray:
+        try:
+            return self.cols[name]
+        except KeyError:
+            raise AttributeError(name) from None
+
+    def take(self, rows: np.ndarray, **rename: str) -> dict[str, np.ndarray]:
+        """Some rows, their columns renamed (old=new) where asked."""
+        return {rename.get(k, k): v[rows] for k, v in self.cols.items()}
+
+    def where(self, keep: np.ndarray) -> _Table:
+        return _Table({k: v[keep] for k, v in self.cols.items()})
+
+
+def _crossings(chains: Chains) -> _Table:
+    """Every ordered pair of chains of one domain through one node: chain ``k`` at its
+    position ``i`` meets chain ``m`` at its position ``j``."""
+    chain = np.repeat(np.arange(len(chains.nodes)), [len(n) for n in chains.nodes])
+    pos = np.concatenate([np.arange(len(n)) for n in chains.nodes])
+    node = np.concatenate([np.asarray(n, dtype=np.int64) for n in chains.nodes])
+    key = chains.domain[chain].astype(np.int64) * (int(node.max()) + 1) + node
+    x, y = _join(key, key)
+    x, y = x[chain[x] != chain[y]], y[chain[x] != chain[y]]
+    cols = {"k": chain[x], "i": pos[x], "m": chain[y], "j": pos[y]}
+    return _Table({k: v.astype(np.int32) for k, v in cols.items()})
+
+
+def _connectors(cross: _Table) -> _Table:
+    """Chains ``a`` < ``c`` joined by a third chain ``b`` > ``a`` at two different nodes of
+    ``b``: a meets b at (pa, pba), c meets b at (pc, pbc)."""
+    x, y = _join(cross.m, cross.m)
+    keep = (cross.k[x] < cross.k[y]) & (cross.k[x] < cross.m[x]) & (cross.j[x] != cross.j[y])
+    x, y = x[keep], y[keep]
+    return _Table(
+        {
+            "a": cross.k[x],
+            "c": cross.k[y],
+            "b": cross.m[x],
+            "pa": cross.i[x],
+            "pba": cross.j[x],
+            "pc": cross.i[y],
+            "pbc": cross.j[y],
+        }
     )
 
 
-def _quads(
-    rows: np.ndarray,
-    a: int,
-    c: int,
-    off: np.ndarray,
-    domain: int,
-    out_domain: list,
-    out_sides: list,
-    out_chains: list,
-    out_ends: list,
-) -> None:  # type: ignore[type-arg]
-    """Loops A(d -> b) B(a -> c) C(b -> d) D(c -> a) for pairs of rows b < d, a < b."""
-    b, pa, pba, pc, pbc = rows.T
-    i, j = np.triu_indices(len(rows), k=1)
-    keep = (b[i] != b[j]) & (pa[i] != pa[j]) & (pc[i] != pc[j]) & (a < np.minimum(b[i], b[j]))
+def enumerate_loops(chains: Chains) -> Loops:
+    """Every three-, four- and five-sided loop of chains within each domain, each once: its
+    smallest chain is A, and B < D (quads), B > C (triangles) or B < E (pentagons)."""
+    if not chains.nodes:
+        empty = np.zeros(0, dtype=int)
+        return Loops(empty, empty, np.zeros((0, SIDES), int), np.zeros((0, SIDES, 2), int))
+    n = np.int64(len(chains.nodes))
+    off = chains.offset.astype(np.int32)
+    cross = _crossings(chains)
+    conn = _connectors(cross)
+    pair = conn.a.astype(np.int64) * n + conn.c
+    parts = [
+        _quads(conn, pair, off),
+        _triangles(conn, pair, cross, off, n),
+        _pentagons(conn, pair, cross, off, n),
+    ]
+    domain = np.concatenate([chains.domain[p[1][:, 0]] for p in parts])
+    sides = [np.full(len(p[1]), s) for s, p in zip((4, 3, 5), parts, strict=True)]
+    return Loops(
+        domain=domain,
+        sides=np.concatenate(sides),
+        chains=np.concatenate([p[1] for p in parts]),
+        ends=np.concatenate([p[0] for p in parts]),
+    )
+
+
+def _sides(off: np.ndarray, *runs: tuple[np.ndarray, np.ndarray, np.ndarray]) -> np.ndarray:
+    """Loop ends from (chain, from, to) runs, padded with empty sides to SIDES."""
+    ends = np.empty((len(runs[0][0]), SIDES, 2), dtype=np.int32)
+    for s, (chain, start, stop) in enumerate(runs):
+        ends[:, s, 0] = off[chain] + start
+        ends[:, s, 1] = off[chain] + stop
+    for s in range(len(runs), SIDES):
+        ends[:, s] = ends[:, len(runs) - 1, 1:2]
+    return ends
+
+
+def _chains(*columns: np.ndarray) -> np.ndarray:
+    out = np.full((len(columns[0]), SIDES), -1, dtype=np.int32)
+    for s, col in enumerate(columns):
+        out[:, s] = col
+    return out
+
+
+def _quads(conn: _Table, pair: np.ndarray, off: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A(d -> b) B(a -> c) C(b -> d) D(c -> a): two connectors of one pair (a, c)."""
+    i, j = _join(pair, pair)
+    keep = (conn.b[i] < conn.b[j]) & (conn.pa[i] != conn.pa[j]) & (conn.pc[i] != conn.pc[j])
     i, j = i[keep], j[keep]
-    # order each pair so that chain B < chain D (one loop, one walking direction)
-    swap = b[i] > b[j]
-    i, j = np.where(swap, j, i), np.where(swap, i, j)
-    n = len(i)
-    if not n:
-        return
-    ends = np.empty((n, SIDES, 2), dtype=int)
-    ends[:, 0] = np.stack([off[a] + pa[j], off[a] + pa[i]], axis=1)  # A: D-corner to B-corner
-    ends[:, 1] = np.stack([off[b[i]] + pba[i], off[b[i]] + pbc[i]], axis=1)  # B: A to C
-    ends[:, 2] = np.stack([off[c] + pc[i], off[c] + pc[j]], axis=1)  # C: B-corner to D-corner
-    ends[:, 3] = np.stack([off[b[j]] + pbc[j], off[b[j]] + pba[j]], axis=1)  # D: C to A
-    ends[:, 4] = ends[:, 3, 1:2].repeat(2, axis=1)  # no fifth side
-    out_domain.append(np.full(n, domain))
-    out_sides.append(np.full(n, 4))
-    out_chains.append(np.stack([np.full(n, a), b[i], np.full(n, c), b[j], np.full(n, -1)], axis=1))
-    out_ends.append(ends)
+    a, c, b, d = conn.a[i], conn.c[i], conn.b[i], conn.b[j]
+    ends = _sides(
+        off,
+        (a, conn.pa[j], conn.pa[i]),
+        (b, conn.pba[i], conn.pbc[i]),
+        (c, conn.pc[i], conn.pc[j]),
+        (d, conn.pbc[j], conn.pba[j]),
+    )
+    return ends, _chains(a, b, c, d)
 
 
 def _triangles(
-    meets: dict,
-    a: int,
-    c: int,
-    off: np.ndarray,
-    domain: int,  # type: ignore[type-arg]
-    out_domain: list,
-    out_sides: list,
-    out_chains: list,
-    out_ends: list,
-) -> None:  # type: ignore[type-arg]
-    """Loops A(p -> b) B(a -> c) C(b -> p) with corner p = A∩C and chain B > C > A."""
-    rows = []
-    for pa_p, pc_p in meets[a][c]:
-        for b in meets[a]:
-            if b <= c or b not in meets[c]:
-                continue
-            for pa, pba in meets[a][b]:
-                for pc, pbc in meets[c][b]:
-                    if pa != pa_p and pc != pc_p and pba != pbc:
-                        rows.append((b, pa_p, pc_p, pa, pba, pc, pbc))
-    if not rows:
-        return
-    b, pap, pcp, pa, pba, pc, pbc = np.array(rows).T
-    n = len(b)
-    ends = np.empty((n, SIDES, 2), dtype=int)
-    ends[:, 0] = np.stack([off[a] + pap, off[a] + pa], axis=1)
-    ends[:, 1] = np.stack([off[b] + pba, off[b] + pbc], axis=1)
-    ends[:, 2] = np.stack([off[c] + pc, off[c] + pcp], axis=1)
-    ends[:, 3] = ends[:, 2, 1:2].repeat(2, axis=1)  # empty fourth and fifth sides
-    ends[:, 4] = ends[:, 3]
-    none = np.full(n, -1)
-    out_domain.append(np.full(n, domain))
-    out_sides.append(np.full(n, 3))
-    out_chains.append(np.stack([np.full(n, a), b, np.full(n, c), none, none], axis=1))
-    out_ends.append(ends)
+    conn: _Table, pair: np.ndarray, cross: _Table, off: np.ndarray, n: np.int64
+) -> tuple[np.ndarray, np.ndarray]:
+    """A(p -> b) B(a -> c) C(b -> p): a connector (a, c | b > c) and a corner p = A∩C."""
+    i, j = _join(pair, cross.k.astype(np.int64) * n + cross.m)
+    keep = (conn.b[i] > conn.c[i]) & (conn.pa[i] != cross.i[j]) & (conn.pc[i] != cross.j[j])
+    i, j = i[keep], j[keep]
+    a, b, c = conn.a[i], conn.b[i], conn.c[i]
+    ends = _sides(
+        off,
+        (a, cross.i[j], conn.pa[i]),
+        (b, conn.pba[i], conn.pbc[i]),
+        (c, conn.pc[i], cross.j[j]),
+    )
+    return ends, _chains(a, b, c)
 
 
 def _pentagons(
-    meets: dict,  # type: ignore[type-arg]
-    rows: np.ndarray,
-    a: int,
-    c: int,
-    off: np.ndarray,
-    domain: int,
-    out_domain: list,  # type: ignore[type-arg]
-    out_sides: list,  # type: ignore[type-arg]
-    out_chains: list,  # type: ignore[type-arg]
-    out_ends: list,  # type: ignore[type-arg]
-) -> None:
-    """Loops A(e -> b) B(a -> c) C(b -> d) D(c -> e) E(d -> a): a row B between A and C (as
-    for quads) and a two-sided path D, E from C back to A. A is the smallest chain and B < E,
-    so each loop is made once."""
-    paths = []
-    for d in meets[c]:
-        if d in (a, c) or d < a:
-            continue
-        for e in set(meets[d]) & set(meets[a]):
-            if e in (a, c, d) or e < a:
-                continue
-            for pcd, pdc in meets[c][d]:
-                for pde, ped in meets[d][e]:
-                    if pde == pdc:
-                        continue
-                    for pea, pae in meets[e][a]:
-                        if pea != ped:
-                            paths.append((d, e, pcd, pdc, pde, ped, pea, pae))
-    if not paths:
-        return
-    rows = rows[rows[:, 0] > a]
-    b, pab, pba, pcb, pbc = rows.T
-    d, e, pcd, pdc, pde, ped, pea, pae = np.array(paths).T
-    i, j = np.meshgrid(np.arange(len(rows)), np.arange(len(paths)), indexing="ij")
-    i, j = i.ravel(), j.ravel()
-    keep = (b[i] != d[j]) & (b[i] < e[j]) & (pab[i] != pae[j]) & (pcb[i] != pcd[j])
+    conn: _Table, pair: np.ndarray, cross: _Table, off: np.ndarray, n: np.int64
+) -> tuple[np.ndarray, np.ndarray]:
+    """A(e -> b) B(a -> c) C(b -> d) D(c -> e) E(d -> a): a connector (a, c | b) and a path
+    back from C to A over D and E, itself a connector (a, d | e) and a crossing of D and C."""
+    # paths: connector (a, d | e) then chain d meets c away from where it meets e
+    p, x = _join(conn.c.astype(np.int64), cross.k.astype(np.int64))
+    keep = (cross.m[x] > conn.a[p]) & (cross.m[x] != conn.b[p]) & (cross.i[x] != conn.pc[p])
+    p, x = p[keep], x[keep]
+    path = _Table(
+        {
+            "a": conn.a[p],
+            "e": conn.b[p],
+            "d": conn.c[p],
+            "pae": conn.pa[p],
+            "pea": conn.pba[p],
+            "ped": conn.pbc[p],
+            "pde": conn.pc[p],
+            "pdc": cross.i[x],
+            "c": cross.m[x],
+            "pcd": cross.j[x],
+        }
+    )
+    i, j = _join(pair, path.a.astype(np.int64) * n + path.c)
+    keep = (
+        (conn.b[i] != path.d[j])
+        & (conn.b[i] < path.e[j])
+        & (conn.pa[i] != path.pae[j])
+        & (conn.pc[i] != path.pcd[j])
+    )
     i, j = i[keep], j[keep]
-    n = len(i)
-    if not n:
-        return
-    ends = np.empty((n, SIDES, 2), dtype=int)
-    ends[:, 0] = np.stack([off[a] + pae[j], off[a] + pab[i]], axis=1)
-    ends[:, 1] = np.stack([off[b[i]] + pba[i], off[b[i]] + pbc[i]], axis=1)
-    ends[:, 2] = np.stack([off[c] + pcb[i], off[c] + pcd[j]], axis=1)
-    ends[:, 3] = np.stack([off[d[j]] + pdc[j], off[d[j]] + pde[j]], axis=1)
-    ends[:, 4] = np.stack([off[e[j]] + ped[j], off[e[j]] + pea[j]], axis=1)
-    out_domain.append(np.full(n, domain))
-    out_sides.append(np.full(n, 5))
-    out_chains.append(np.stack([np.full(n, a), b[i], np.full(n, c), d[j], e[j]], axis=1))
-    out_ends.append(ends)
+    a, b, c, d, e = conn.a[i], conn.b[i], conn.c[i], path.d[j], path.e[j]
+    ends = _sides(
+        off,
+        (a, path.pae[j], conn.pa[i]),
+        (b, conn.pba[i], conn.pbc[i]),
+        (c, conn.pc[i], path.pcd[j]),
+        (d, path.pdc[j], path.pde[j]),
+        (e, path.ped[j], path.pea[j]),
+    )
+    return ends, _chains(a, b, c, d, e)
