@@ -111,12 +111,12 @@ class Candidates:
     def pool(self, domain: int) -> Pool:
         """The live loops of one domain."""
         loops = np.flatnonzero((self.loops.domain == domain) & self.alive)
-        return Pool(domain, loops, self.loops.incidence(loops, self.positions))
+        return Pool(domain, loops, self.loops.incidence[loops])
 
     def held_sums(self, pool: Pool, weights: np.ndarray) -> np.ndarray:
         """The face weights each loop of ``pool`` holds."""
         prefix = self.chains.prefix(potential(self.tree, weights))
-        return self.sign[pool.loops] * (pool.incidence @ prefix)
+        return self.sign[pool.loops] * (pool.incidence @ prefix[: pool.incidence.shape[1]])
 
     def reduced_costs(self, pool: Pool, duals: np.ndarray) -> np.ndarray:
         """Cost minus the duals of the faces each loop of ``pool`` holds."""
