@@ -106,14 +106,48 @@ def best_in_model(faces: Faces) -> int:
     return best
 
 
-@pytest.mark.parametrize("seed", [s for s in range(60) if s % 3 == 0])
+def _enumerable(seed: int) -> bool:
+    """Whether a small grid has few enough removable edges to try every choice of them."""
+    faces = small_faces(seed, 4)
+    return len(edge_genes(faces, [frozenset([f.id]) for f in faces.faces])) <= 12
+
+
+@pytest.mark.parametrize("seed", [s for s in range(80) if _enumerable(s)][:20])
 def test_exact_is_optimal_by_brute_force(seed: int) -> None:
     faces = small_faces(seed, 4)
-    if len(edge_genes(faces, [frozenset([f.id]) for f in faces.faces])) > 12:
-        pytest.skip("too many removable edges to enumerate")
     result = partition(faces, "exact")
     assert result.optimal
     assert result.patches == best_in_model(faces) == result.lower_bound
+
+
+@pytest.mark.parametrize("source", ["type_a", "series60_cb070", 3, 17])
+def test_candidate_columns_are_the_faces_their_loops_enclose(source: str | int) -> None:
+    """What a loop holds by crossing parity is the disk a flood fill finds, and the loop is
+    that disk's boundary with the corners the loop was enumerated with."""
+    from hullcad.network import read_network
+    from hullcad.partition.candidates import Candidates
+    from hullcad.partition.regions import domains
+
+    if isinstance(source, str):
+        faces = faces_of(read_network(f"fixtures/{source}.hcn"))
+    else:
+        faces = small_faces(source, 6)
+    groups = domains(faces)
+    label = np.empty(len(faces.faces), dtype=int)
+    for k, group in enumerate(groups):
+        label[list(group)] = k
+    cands = Candidates(faces, label, "split")
+    picks = np.random.default_rng(0).permutation(np.flatnonzero(cands.alive))[:300]
+    cands.make(picks)
+    made = [int(i) for i in picks if cands.alive[i]]
+    assert made, "some candidates bound regions"
+    for i in made:
+        region = cands.region(i)
+        disk = region_of(faces, region.faces)
+        assert disk is not None and len(region.faces) == cands.area[i]
+        assert set(disk.loop) == set(region.loop)
+        assert len(disk.corners) == cands.loops.sides[i] == region.side_count
+        assert {int(label[f]) for f in region.faces} == {int(cands.loops.domain[i])}
 
 
 def test_methods_are_deterministic() -> None:
