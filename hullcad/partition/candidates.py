@@ -24,8 +24,9 @@ from hullcad.partition.potential import DualTree, dual_tree, potential
 
 #: loops screened for simplicity, or made into columns, at a time
 SCREEN = 4000
-#: columns made at most for a greedy starting layout
+#: columns made at most for a greedy starting layout, and at a time
 GREEDY_BUILDS = 400
+GREEDY_CHUNK = 64
 
 
 def _preorder(tree: DualTree) -> tuple[np.ndarray, np.ndarray]:
@@ -50,7 +51,8 @@ def _preorder(tree: DualTree) -> tuple[np.ndarray, np.ndarray]:
 
 @dataclass(frozen=True, eq=False)
 class Pool:
-    """One domain's candidate loops and their incidence on chain positions (for sums)."""
+    """One domain's candidate loops (a run of them, dead ones included: callers mask
+    with ``alive``) and their incidence on chain positions (for sums)."""
 
     domain: int
     loops: np.ndarray
@@ -109,9 +111,9 @@ class Candidates:
         self.edge_child[self.tree.parent_dart[child] >> 1] = child
 
     def pool(self, domain: int) -> Pool:
-        """The live loops of one domain."""
-        loops = np.flatnonzero((self.loops.domain == domain) & self.alive)
-        return Pool(domain, loops, self.loops.incidence[loops])
+        """The loops of one domain."""
+        lo, hi = np.searchsorted(self.loops.domain, [domain, domain + 1])
+        return Pool(domain, np.arange(lo, hi), self.loops.incidence[lo:hi])
 
     def held_sums(self, pool: Pool, weights: np.ndarray) -> np.ndarray:
         """The face weights each loop of ``pool`` holds."""
@@ -125,7 +127,7 @@ class Candidates:
     def best(self, pool: Pool, rc: np.ndarray, count: int, skip: set[int]) -> list[int]:
         """Up to ``count`` loops of ``pool`` that price out (``rc`` < 0) and bound regions,
         most negative first, leaving out those in ``skip``."""
-        order = np.flatnonzero(rc < -1e-7)
+        order = np.flatnonzero((rc < -1e-7) & self.alive[pool.loops])
         order = pool.loops[order[np.argsort(rc[order], kind="stable")]]
         found: list[int] = []
         for at in range(0, len(order), SCREEN):
@@ -147,7 +149,7 @@ class Candidates:
         taken: list[int] = []
         builds = 0
         while len(order) and builds < budget:
-            part = pool.loops[order[:SCREEN]]
+            part = pool.loops[order[:GREEDY_CHUNK]]
             self.make(part)
             ok = np.flatnonzero(self.alive[part])
             builds += (ok[0] + 1) if len(ok) else len(part)

@@ -58,6 +58,7 @@ class _Domain:
     delta: np.ndarray = field(default_factory=lambda: np.zeros(0))
     farley: float = 0.0
     rc: np.ndarray | None = None
+    face_costs: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     def add(self, cands: Candidates, columns: list[Region | int]) -> None:
         """New columns for the master problem."""
@@ -92,6 +93,7 @@ def _start(faces: Faces, cands: Candidates, dom: _Domain) -> None:
     and the bound that a domain that is not one region needs two patches at least."""
     singles: list[Region | int] = [face_region(faces, int(f)) for f in dom.faces]
     dom.add(cands, singles)
+    dom.face_costs = np.array([dom.cost(cands, c) for c in singles])
     taken = cands.greedy(dom.pool)
     dom.add(cands, taken)
     covered = np.zeros(len(faces.faces), dtype=bool)
@@ -121,8 +123,7 @@ def _farley(
     live = cands.alive[loops]
     ratio = float(np.max(1 - rc[live] / cands.cost[loops][live], initial=0.0))
     y = duals[dom.faces]
-    face_costs = np.array([dom.cost(cands, c) for c in dom.columns[: len(dom.faces)]])
-    ratio = max(ratio, float(np.max(y / face_costs)))
+    ratio = max(ratio, float(np.max(y / dom.face_costs)))
     return (float(y.sum()) / ratio if ratio > 0 else 0.0), ratio
 
 

@@ -88,7 +88,8 @@ SIDES = 5
 
 @dataclass(frozen=True, eq=False)
 class Loops:
-    """Candidate loops: per loop its domain, sides (count 3 to 5) and chain positions.
+    """Candidate loops: per loop its domain, sides (count 3 to 5) and chain positions;
+    the loops of one domain are consecutive.
 
     ``ends[i]`` holds (start, end) global positions of the loop's sides in walking order;
     unused sides are empty (start == end).
@@ -207,12 +208,13 @@ def enumerate_loops(chains: Chains) -> Loops:
         _pentagons(conn, pair, cross, off, n),
     ]
     domain = np.concatenate([chains.domain[p[1][:, 0]] for p in parts])
-    sides = [np.full(len(p[1]), s) for s, p in zip((4, 3, 5), parts, strict=True)]
+    sides = np.concatenate([np.full(len(p[1]), s) for s, p in zip((4, 3, 5), parts, strict=True)])
+    by_domain = np.argsort(domain, kind="stable")  # each domain's loops in one run
     return Loops(
-        domain=domain,
-        sides=np.concatenate(sides),
-        chains=np.concatenate([p[1] for p in parts]),
-        ends=np.concatenate([p[0] for p in parts]),
+        domain=domain[by_domain],
+        sides=sides[by_domain],
+        chains=np.concatenate([p[1] for p in parts])[by_domain],
+        ends=np.concatenate([p[0] for p in parts])[by_domain],
     )
 
 
