@@ -6,15 +6,17 @@ costs) or a loop of three to five polycurve pieces (:mod:`candidates`). Merged r
 or more sides are not candidates: ``optimal`` and ``lower_bound`` are proven within this
 model. The LP relaxation is solved by column generation (:mod:`master`): every candidate is
 priced at once from the duals through dart potentials, so Farley's bound from any duals is a
-proven lower bound, and at the LP optimum it is the LP value. The MIP over the generated
-columns gives a layout; when it is above the bound, every candidate whose reduced cost
+proven lower bound, and at the LP optimum it is the LP value. The duals are kept in a box
+around the best-bound duals found so far (boxstep stabilisation): set partitioning is so
+degenerate that unstabilised duals jump between vertices and the bound stalls (type_c's
+bottom, one five-sided domain of 974 faces, did not converge in minutes; boxed, it takes
+seconds). The MIP over the generated columns gives a layout; when it is above the bound, every candidate whose reduced cost
 could still improve it is added and the MIP solved again, which proves optimality.
 """
 
 from __future__ import annotations
 
 import math
-import os
 import time
 from dataclasses import dataclass, field
 
@@ -29,12 +31,10 @@ from hullcad.partition.regions import domains, face_region
 EPS = 1e-7
 #: columns added per domain in one pricing round, at most
 BATCH = 150
-#: weight of the best-bound duals in the smoothed duals that are priced first
-SMOOTHING = 0.5
 #: share of the time limit for column generation; the MIPs get the rest
 CG_SHARE = 0.6
-#: half-width of the box the duals start in, per face
-DELTA = float(os.environ.get("HC_DELTA", "0.05"))
+#: half-width of the box the duals start in, per face (doubled where it binds)
+DELTA = 0.05
 
 
 @dataclass
