@@ -10,8 +10,9 @@ proven lower bound, and at the LP optimum it is the LP value. The duals are kept
 around the best-bound duals found so far (boxstep stabilisation): set partitioning is so
 degenerate that unstabilised duals jump between vertices and the bound stalls (type_c's
 bottom, one five-sided domain of 974 faces, did not converge in minutes; boxed, it takes
-seconds). The MIP over the generated columns gives a layout; when it is above the bound, every candidate whose reduced cost
-could still improve it is added and the MIP solved again, which proves optimality.
+seconds). The MIP over the generated columns gives a layout; when it is above the bound,
+every candidate whose reduced cost could still improve it is added and the MIP solved
+again, which proves optimality.
 """
 
 from __future__ import annotations
