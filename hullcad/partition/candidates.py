@@ -93,9 +93,7 @@ class Candidates:
             & np.isclose(held[:, 1], 0.0)
             & np.isclose(held[:, 2], on_loop)  # no chine inside
         )
-        self.cost = np.array([patch_cost(k, triangles) for k in range(6)], float)[
-            self.loops.sides
-        ]
+        self.cost = np.array([patch_cost(k, triangles) for k in range(6)], float)[self.loops.sides]
         self.same_curve = self._same_curve_junctions()
         self.screened = np.zeros(len(self.loops), dtype=bool)
         self.columns: dict[int, np.ndarray | None] = {}
