@@ -14,6 +14,7 @@ from benchout import print_table, save
 
 from hullcad.network import faces_of, read_network
 from hullcad.partition import partition
+from hullcad.partition.verify import problems
 
 ROOT = Path(__file__).resolve().parent.parent
 HULLS = ("type_a", "type_a_plus", "type_b", "type_c", "wigley", "series60_cb070")
@@ -43,7 +44,8 @@ def run(name: str, methods: set[str]) -> list[dict[str, object]]:
                 **result.summary(),
                 "method": label,
                 "method_options": options,
-                "all_four_sided_after_split": True,
+                # tiles the faces with disks of the stated corners, no chine inside
+                "valid": not problems(faces, result),
                 # the thesis's figure: faces merged away (regions against faces)
                 "decrease_pct": round(100 * (1 - len(result.regions) / len(faces)), 1),
                 "patch_decrease_pct": round(100 * (1 - result.patches / len(faces)), 1),
@@ -74,6 +76,7 @@ def main() -> None:
         "seconds",
         "lower_bound",
         "optimal",
+        "valid",
         "patch_ratio",
         "time_ratio",
     ]

@@ -16,28 +16,19 @@ from hullcad.network.faces import Faces
 from hullcad.partition import GAParameters, Partition, genetic, joint, partition, patch_cost
 from hullcad.partition.genetic import edge_genes
 from hullcad.partition.regions import region_of
+from hullcad.partition.verify import problems
 
 
 def check_layout(faces: Faces, result: Partition) -> None:
     """The properties every method's result must have."""
-    seen: list[int] = []
+    assert problems(faces, result) == []
+    # a chine never runs inside a region, checked edge by edge here too
+    df = faces.dart_face
     for region in result.regions:
-        seen += region.faces
-        again = region_of(faces, region.faces)
-        assert again is not None, "a region is not a disk or holds a chine"
-        assert again.corners == region.corners or set(again.loop) == set(region.loop)
-        assert region.side_count == len(region.sides)
-        for side in region.sides:
-            assert len({faces.graph.edges[d >> 1].curve for d in side}) == 1
-        # a chine never runs inside a region
-        df = faces.dart_face
         for f in region.faces:
             for d in faces.faces[f].darts:
                 if df[d ^ 1] in region.faces and df[d ^ 1] != f:
                     assert not faces.graph.edges[d >> 1].chine
-    assert sorted(seen) == list(range(len(faces.faces))), "regions must tile the faces"
-    # after splitting, every patch is four-sided: a region of n != 4 corners becomes n quads
-    assert result.patches == sum(patch_cost(r.side_count, result.triangles) for r in result.regions)
 
 
 def small_faces(seed: int, size: int = 5) -> Faces:
