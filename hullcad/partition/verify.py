@@ -7,6 +7,7 @@ count what splitting the regions that are not four-sided costs.
 
 from __future__ import annotations
 
+from hullcad.network.corners import without_spurs
 from hullcad.network.faces import Faces
 from hullcad.partition.model import Partition, patch_cost
 from hullcad.partition.regions import region_of
@@ -23,7 +24,11 @@ def problems(faces: Faces, result: Partition) -> list[str]:
         if again is None:
             found.append(f"region {k}: not a disk, or a chine inside")
             continue
-        if set(again.loop) != set(region.loop) or len(again.corners) != region.side_count:
+        # a dangling curve inside a face is walked out and back; it is not boundary
+        if (
+            set(without_spurs(again.loop)) != set(without_spurs(region.loop))
+            or len(again.corners) != region.side_count
+        ):
             found.append(f"region {k}: its loop or corners are not its faces' boundary")
         if region.side_count != len(region.sides):
             found.append(f"region {k}: {region.side_count} corners but {len(region.sides)} sides")
