@@ -111,7 +111,14 @@ class Candidates:
     def pool(self, domain: int) -> Pool:
         """The loops of one domain."""
         lo, hi = np.searchsorted(self.loops.domain, [domain, domain + 1])
-        return Pool(domain, np.arange(lo, hi), self.loops.incidence[lo:hi])
+        m = self.loops.incidence
+        start, stop = m.indptr[lo], m.indptr[hi]
+        # a view of the rows, not a copy: scipy's row slicing copies them
+        rows = csr_matrix(
+            (m.data[start:stop], m.indices[start:stop], m.indptr[lo : hi + 1] - start),
+            shape=(hi - lo, m.shape[1]),
+        )
+        return Pool(domain, np.arange(lo, hi), rows)
 
     def held_sums(self, pool: Pool, weights: np.ndarray) -> np.ndarray:
         """The face weights each loop of ``pool`` holds."""
