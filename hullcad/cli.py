@@ -139,12 +139,14 @@ def _with_progress(network: Network, **options: Any) -> Any:
 
     from hullcad.convert import STAGES, convert
 
+    err = Console(stderr=True)
     with Progress(
         TextColumn("{task.description:<10}"),
         BarColumn(),
         TimeElapsedColumn(),
-        console=Console(stderr=True),
+        console=err,
         transient=True,
+        disable=not err.is_terminal,  # in a pipe it would leave a blank line behind
     ) as bar:
         task = bar.add_task("faces", total=len(STAGES))
 
@@ -167,6 +169,9 @@ def convert_cmd(
     triangles: Annotated[str, typer.Option(help="split or degenerate")] = "split",
     report: Annotated[Path | None, typer.Option(help="JSON report to write")] = None,
     mirror: Annotated[bool, typer.Option(help="add the starboard half")] = False,
+    close: Annotated[
+        bool, typer.Option(help="cap deck, transom and centre plane: a solid, volume reported")
+    ] = False,
     ap242: Annotated[bool, typer.Option("--ap242", help="STEP AP242 instead of AP214")] = False,
     find_intersections: FindOpt = False,
 ) -> None:
@@ -184,6 +189,7 @@ def convert_cmd(
         time_limit=time_limit,
         triangles=triangles,
         mirror=mirror,
+        close=close,
     )
     write(result, iges=output, step=step, brep=brep, report=report, ap242=ap242)
     summary = {k: v for k, v in result.report.items() if k != "per_patch"}

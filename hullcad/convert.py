@@ -1,8 +1,9 @@
 """The pipeline end to end: network -> faces -> partition -> patches -> sewn shell.
 
 :func:`convert` returns a :class:`Conversion` (the build123d Shell and its TopoDS_Shape,
-the patches with their surfaces, the partition and a report); :func:`write` writes IGES,
-STEP, BREP and the JSON report, each atomically.
+the patches with their surfaces, the partition and a report; with ``close`` also the closed
+solid and its volume); :func:`write` writes IGES, STEP, BREP and the JSON report, each
+atomically.
 """
 
 from __future__ import annotations
@@ -20,12 +21,16 @@ from hullcad.atomic import write_text
 from hullcad.check.network_fit import network_distances
 from hullcad.check.seams import seams
 from hullcad.exchange import (
+    Closed,
+    CloseError,
     SewResult,
     build123d_shell,
     check_valid,
+    close_shell,
     faces_from_surfaces,
     mirror_y,
     sew,
+    starboard,
     write_brep,
     write_iges,
     write_step,
@@ -36,7 +41,7 @@ from hullcad.surface.curves import SideCurves
 from hullcad.surface.patch import Patch, build_patches, snapped
 
 #: the stages :func:`convert` reports, in order
-STAGES = ("faces", "partition", "surfaces", "sew", "check")
+STAGES = ("faces", "partition", "surfaces", "sew", "close", "check")
 #: patches must meet every interior network point this closely (mm); fits aim at a half
 FIT_MM = 0.5
 
@@ -51,21 +56,34 @@ class Conversion:
     patches: list[Patch]
     sewn: SewResult
     report: dict[str, Any] = field(default_factory=dict)
+    mirror: bool = False
+    #: the closed solid, when asked for
+    closed: Closed | None = None
 
     @property
     def shape(self) -> Any:
-        """The sewn TopoDS_Shape (a shell)."""
-        return self.sewn.shape
+        """The TopoDS_Shape written out: the closed solid if there is one, else the shell."""
+        return self.closed.solid if self.closed is not None else self.sewn.shape
 
     @property
     def shell(self) -> Any:
-        """The build123d Shell."""
+        """The build123d Shell of the hull (without caps)."""
         return build123d_shell(self.sewn.shape)
 
     @property
+    def solid(self) -> Any:
+        """The build123d Solid, or None without ``close``."""
+        import build123d
+
+        return None if self.closed is None else build123d.Solid(self.closed.solid)
+
+    @property
     def names(self) -> list[str]:
-        """Patch names in the order of the shell's faces."""
-        return self.sewn.face_names([p.name for p in self.patches])
+        """Face names in the order of :attr:`shape`'s faces (starboard ones end ``_stbd``)."""
+        if self.closed is not None:
+            return self.closed.names
+        names = [p.name for p in self.patches]
+        return self.sewn.face_names(names + [starboard(n) for n in names] if self.mirror else names)
 
 
 def sewing_tolerance(network: Network) -> float:
@@ -82,9 +100,11 @@ def convert(
     triangles: TriangleMode = "split",
     seed: int | None = None,
     mirror: bool = False,
+    close: bool = False,
     stage: Callable[[str], None] = lambda name: None,
 ) -> Conversion:
-    """Network to sewn shell; ``stage`` is told each stage's name as it starts."""
+    """Network to sewn shell (closed into a solid with ``close``); ``stage`` is told each
+    stage's name as it starts."""
     seconds: dict[str, float] = {}
 
     def timed(name: str, fn: Callable[[], Any]) -> Any:
@@ -104,16 +124,25 @@ def convert(
     patches: list[Patch] = timed("surfaces", lambda: build_patches(layout, found, fit))
     sew_tol = sewing_tolerance(network)
 
-    def sew_all() -> SewResult:
+    def sew_all() -> tuple[SewResult, SewResult]:
         shape_faces = faces_from_surfaces([p.surface for p in patches], sew_tol)
-        result = sew(shape_faces, sew_tol)
-        if mirror:
-            both = shape_faces + faces_from_surfaces_mirrored(shape_faces)
-            result = sew(both, sew_tol)
-        return result
+        half = sew(shape_faces, sew_tol)
+        if not mirror:
+            return half, half
+        both = shape_faces + faces_from_surfaces_mirrored(shape_faces)
+        return half, sew(both, sew_tol)
 
-    sewn: SewResult = timed("sew", sew_all)
+    half, sewn = timed("sew", sew_all)
+    closed: Closed | None = None
+    if close:
+        names = half.face_names([p.name for p in patches])
+        try:
+            closed = timed("close", lambda: close_shell(half.shape, names, sew_tol, mirror=mirror))
+        except CloseError as exc:
+            raise CloseError(f"{network.source}: cannot close the hull: {exc}") from None
     checks = timed("check", lambda: _figures(network, found, patches, sewn))
+    if closed is not None:
+        checks.update(_closed_figures(network, closed))
     report = {
         "network": network.source,
         "units": network.units,
@@ -125,10 +154,11 @@ def convert(
         "optimal": layout.optimal,
         "sewing_tolerance": sew_tol,
         "mirror": mirror,
+        "close": close,
         **checks,
         "seconds": seconds,
     }
-    return Conversion(network, found, layout, patches, sewn, report)
+    return Conversion(network, found, layout, patches, sewn, report, mirror, closed)
 
 
 def faces_from_surfaces_mirrored(faces: list[Any]) -> list[Any]:
@@ -167,6 +197,19 @@ def _figures(network: Network, found: Faces, patches: list[Patch], sewn: SewResu
             }
             for p in patches
         ],
+    }
+
+
+def _closed_figures(network: Network, closed: Closed) -> dict:
+    """The closed solid's figures for the report; its volume in cubic metres."""
+    metres = network.tolerances.to_mm(1.0) / 1000.0
+    return {
+        "solid_faces": len(closed.names),
+        "caps": closed.cap_counts,
+        "solid_free_edges": closed.free,
+        "solid_multiple_edges": closed.sewn.multiple,
+        "solid_valid": closed.valid,
+        "volume_m3": closed.volume * metres**3,
     }
 
 

@@ -31,12 +31,13 @@ from OCP.BRepCheck import BRepCheck_Analyzer
 from OCP.BRepGProp import BRepGProp
 from OCP.BRepLib import BRepLib
 from OCP.BRepLProp import BRepLProp_SLProps
+from OCP.BRepTools import BRepTools
 from OCP.collections import (
     IndexedDataMap_TopoDS_Shape_List_TopoDS_Shape_TopTools_ShapeMapHasher as EdgeFaceMap,
 )
 from OCP.collections import IndexedMap_TopoDS_Shape_TopTools_ShapeMapHasher as ShapeMap
 from OCP.GCPnts import GCPnts_AbscissaPoint
-from OCP.Geom import Geom_BSplineSurface, Geom_Curve
+from OCP.Geom import Geom_BSplineSurface, Geom_Curve, Geom_RectangularTrimmedSurface
 from OCP.GeomAPI import GeomAPI_ProjectPointOnCurve, GeomAPI_ProjectPointOnSurf
 from OCP.GeomConvert import GeomConvert
 from OCP.gp import gp_Pnt, gp_Trsf
@@ -465,11 +466,15 @@ def brepcheck_errors(shape: TopoDS_Shape) -> int:
 
 
 def _bspline(face: TopoDS_Face) -> Geom_BSplineSurface:
-    """The face's surface (located) as a B-spline surface."""
+    """The face's surface (located) as a B-spline surface; any other kind (the plane of a
+    cap, unbounded) is first trimmed to the face's parameter bounds."""
     surface = BRep_Tool.Surface_s(face)
     if isinstance(surface, Geom_BSplineSurface):
         return surface
-    return GeomConvert.SurfaceToBSplineSurface_s(surface)
+    u0, u1, v0, v1 = BRepTools.UVBounds_s(face)
+    return GeomConvert.SurfaceToBSplineSurface_s(
+        Geom_RectangularTrimmedSurface(surface, u0, u1, v0, v1)
+    )
 
 
 def _face_grid(face: TopoDS_Face) -> tuple[np.ndarray, float]:

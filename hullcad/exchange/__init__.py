@@ -6,6 +6,8 @@ Shapes are in model units (metres or millimetres); writers take ``units`` ``"M"`
 """
 
 from hullcad.exchange.brep import read_brep, write_brep
+from hullcad.exchange.close import Cap, Closed, CloseError, caps_of, starboard
+from hullcad.exchange.close import close as close_shell
 from hullcad.exchange.iges import write_iges
 from hullcad.exchange.read import (
     ExchangeError,
@@ -33,12 +35,17 @@ from hullcad.exchange.shell import (
 from hullcad.exchange.step import named_document, write_step
 
 __all__ = [
+    "Cap",
+    "CloseError",
+    "Closed",
     "ExchangeError",
     "SewResult",
     "Units",
     "as_topods",
     "build123d_shell",
+    "caps_of",
     "check_valid",
+    "close_shell",
     "edges_of",
     "face_count",
     "faces_from_surfaces",
@@ -54,6 +61,7 @@ __all__ = [
     "read_step",
     "sew",
     "shell_volume",
+    "starboard",
     "write_brep",
     "write_iges",
     "write_step",

@@ -216,10 +216,16 @@ def mirror_y(shape: TopoDS_Shape) -> TopoDS_Shape:
     return BRepBuilderAPI_Transform(as_topods(shape), trsf, True).Shape()
 
 
+#: relative error of :func:`shell_volume`'s adaptive integration (the default, fixed-order
+#: one is off by 5e-4 on B-spline hulls; 1e-7 costs half a second on a hull)
+VOLUME_EPS = 1e-7
+
+
 def shell_volume(shape: TopoDS_Shape) -> float:
-    """Volume enclosed by ``shape`` (``BRepGProp``); signed by orientation, closed shells only."""
+    """Volume enclosed by ``shape`` (``BRepGProp``, adaptive to :data:`VOLUME_EPS`); signed
+    by orientation, closed shells only."""
     props = GProp_GProps()
-    BRepGProp.VolumeProperties_s(as_topods(shape), props)
+    BRepGProp.VolumeProperties_s(as_topods(shape), props, VOLUME_EPS)
     return props.Mass()
 
 
