@@ -237,6 +237,7 @@ def write(
             fn(target)
             seconds[key] = round(time.perf_counter() - t0, 3)
     if report is not None:
-        body = {**conversion.report, "write_seconds": seconds}
+        # face names in the shape's face order, for readers of the BREP (which has none)
+        body = {**conversion.report, "face_names": names, "write_seconds": seconds}
         write_text(report, json.dumps(body, indent=2) + "\n")
     return seconds

@@ -1,7 +1,8 @@
 """Benchmark: seconds and peak memory per conversion stage on every fixture; table and JSON.
 
-Stages: read, faces, partition, surfaces, sew, check (the report's figures), IGES, STEP.
-Memory is the process's peak resident size after each stage (it only grows), in MB.
+Stages: read, faces, partition, surfaces, sew, close (with ``--close``: caps and the solid's
+volume), check (the report's figures), IGES, STEP. Memory is the process's peak resident
+size after each stage (it only grows), in MB.
 """
 
 from __future__ import annotations
@@ -25,21 +26,21 @@ def peak_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
-def bench(name: str) -> dict[str, object]:
+def bench(name: str, close: bool = False) -> dict[str, object]:
     row: dict[str, object] = {"fixture": name}
     t0 = time.perf_counter()
     network = read_network(ROOT / "fixtures" / f"{name}.hcn")
     row["read_s"] = round(time.perf_counter() - t0, 3)
-    peaks: dict[str, float] = {"read": peak_mb()}
+    peaks: dict[str, float] = {}
+    running = ["read"]
 
-    def stage(done: str) -> None:
+    def stage(starts: str) -> None:
         # called as each stage starts: the one before it has just finished
-        at = STAGES.index(done)
-        if at:
-            peaks[STAGES[at - 1]] = peak_mb()
+        peaks[running[0]] = peak_mb()
+        running[0] = starts
 
-    result = convert(network, stage=stage)
-    peaks[STAGES[-1]] = peak_mb()
+    result = convert(network, close=close, stage=stage)
+    peaks[running[0]] = peak_mb()
     for key, value in result.report["seconds"].items():
         row[f"{key}_s"] = value
     with tempfile.TemporaryDirectory() as tmp:
@@ -52,6 +53,10 @@ def bench(name: str) -> dict[str, object]:
     row["patches"] = result.report["patches"]
     row["network_max_mm"] = round(result.report["network_max_mm"], 4)
     row["max_gap_mm"] = result.report["max_gap_mm"]
+    if close:
+        row["volume_m3"] = round(result.report["volume_m3"], 3)
+        row["solid_valid"] = result.report["solid_valid"]
+        row["solid_free_edges"] = result.report["solid_free_edges"]
     return row
 
 
@@ -59,18 +64,20 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--json", type=Path, default=ROOT / "bench-results" / "convert.json")
     parser.add_argument("--hulls", nargs="*", default=list(HULLS))
+    parser.add_argument("--close", action="store_true", help="close each hull into a solid")
     args = parser.parse_args()
-    rows = [bench(name) for name in args.hulls]
+    rows = [bench(name, args.close) for name in args.hulls]
     keys = [
         "fixture",
         "patches",
         "read_s",
-        *(f"{s}_s" for s in STAGES),
+        *(f"{s}_s" for s in STAGES if s != "close" or args.close),
         "iges_s",
         "step_s",
         "total_s",
         "peak_mb",
         "network_max_mm",
+        *(["volume_m3", "solid_valid", "solid_free_edges"] if args.close else []),
     ]
     print_table("convert: seconds per stage and peak memory", keys, rows)
     save(args.json, {"rows": rows})

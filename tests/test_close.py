@@ -26,7 +26,7 @@ from OCP.TopAbs import TopAbs_FACE, TopAbs_REVERSED, TopAbs_SOLID
 from OCP.TopExp import TopExp_Explorer
 from OCP.TopoDS import TopoDS, TopoDS_Shape
 
-from hullcad.convert import Conversion, convert, write
+from hullcad.convert import FIT_MM, Conversion, convert, write
 from hullcad.exchange import (
     CloseError,
     check_valid,
@@ -116,6 +116,44 @@ def test_closed_solid_is_valid_and_watertight(closed: dict[str, Conversion], nam
     assert Counter(n for n in names if n in CAPS) == report["caps"]
     # the hull shell itself is untouched: its open boundary is still there
     assert report["free_edges"] > 0 and report["valid"]
+
+
+#: hull surfaces that cross their caps today (the surfaces' overshoot, not the closing)
+OVERSHOOT = {
+    "type_a": "the lower patch dips 2 mm across the centre plane near the forefoot (x = 19.7)",
+    "series60_cb070": "the lower patch folds 0.8 m past the FP at its foot and bulges 0.17 m "
+    "below the base line amidships",
+}
+
+
+@pytest.mark.parametrize(
+    "name",
+    [
+        pytest.param(n, marks=pytest.mark.xfail(strict=True, reason=OVERSHOOT[n]))
+        if n in OVERSHOOT
+        else n
+        for n in HULLS
+    ],
+)
+def test_hull_stays_inside_its_caps(closed: dict[str, Conversion], name: str) -> None:
+    # a hull crossing the centre plane or the end, base and deck planes of its lines plan
+    # makes the closed solid self-intersecting (valid to BRepCheck, but booleans fail on it)
+    result = closed[name]
+    slack = result.network.tolerances.from_mm(FIT_MM)
+    low, high = result.network.bbox()
+    for patch in result.patches:
+        u0, u1, v0, v1 = patch.surface.Bounds()
+        points = np.array(
+            [
+                patch.surface.Value(float(u), float(v)).Coord()
+                for u in np.linspace(u0, u1, 80)
+                for v in np.linspace(v0, v1, 80)
+            ]
+        )
+        assert points[:, 1].min() >= -slack, f"{patch.name} crosses the centre plane"
+        for axis in (0, 2):
+            assert points[:, axis].min() >= low[axis] - slack, f"{patch.name} axis {axis}"
+            assert points[:, axis].max() <= high[axis] + slack, f"{patch.name} axis {axis}"
 
 
 @pytest.mark.parametrize("name", HULLS)

@@ -82,11 +82,16 @@ def test_files_read_back(series60: Conversion, tmp_path: Path) -> None:
     assert (tmp_path / "r.json").read_text().startswith("{")
 
 
-def test_mirror_doubles_the_shell() -> None:
+def test_mirror_doubles_the_shell(tmp_path: Path) -> None:
     half = convert(read_network(FIXTURES / "series60_cb070.hcn"))
     both = convert(read_network(FIXTURES / "series60_cb070.hcn"), mirror=True)
     assert both.report["shell_faces"] == 2 * half.report["shell_faces"]
     assert both.report["is_shell"]
+    # the starboard faces are named after their port images, and written so
+    port = [p.name for p in half.patches]
+    assert sorted(both.names) == sorted(port + [f"{n}_stbd" for n in port])
+    write(both, step=tmp_path / "both.stp")
+    assert sorted(read_names(tmp_path / "both.stp")) == sorted(both.names)
 
 
 @pytest.mark.parametrize("triangles", ["split", "degenerate"])
