@@ -104,6 +104,7 @@ def test_closed_solid_is_valid_and_watertight(closed: dict[str, Conversion], nam
     result = closed[name]
     report = result.report
     assert result.shape.ShapeType() == TopAbs_SOLID
+    assert result.solid.is_valid and result.solid.wrapped.IsSame(result.shape)  # build123d
     assert report["solid_valid"] and check_valid(result.shape)
     assert report["solid_free_edges"] == 0 == len(free_edges(result.shape))
     assert report["solid_multiple_edges"] == 0

@@ -30,7 +30,7 @@ from OCP.BRepBuilderAPI import (
 from OCP.BRepFill import BRepFill
 from OCP.BRepLib import BRepLib
 from OCP.collections import IndexedMap_TopoDS_Shape_TopTools_ShapeMapHasher as ShapeMap
-from OCP.Geom import Geom_TrimmedCurve
+from OCP.Geom import Geom_BSplineCurve, Geom_TrimmedCurve
 from OCP.GeomConvert import GeomConvert
 from OCP.gp import gp_Pnt
 from OCP.TopAbs import TopAbs_FORWARD, TopAbs_SHELL
@@ -123,15 +123,17 @@ def boundary_loops(shell: TopoDS_Shape) -> list[list[_Step]]:
     edges = free_edges(shell)
     index = _Index()
     at: dict[int, list[int]] = {}
+    vertices: dict[int, TopoDS_Vertex] = {}
     ends: list[tuple[TopoDS_Vertex, TopoDS_Vertex]] = []
     for i, edge in enumerate(edges):
         first, last = TopExp.FirstVertex_s(edge, True), TopExp.LastVertex_s(edge, True)
         ends.append((first, last))
         for v in (first, last):
             at.setdefault(index(v), []).append(i)
+            vertices[index(v)] = v
     for key, uses in at.items():
         if len(uses) != 2:
-            where = np.round(_point(ends[uses[0]][0 if index(ends[uses[0]][0]) == key else 1]), 4)
+            where = np.round(_point(vertices[key]), 4)
             raise CloseError(
                 f"open boundary is not a simple loop: {len(uses)} free edges meet at {where}"
             )
@@ -155,15 +157,13 @@ def boundary_loops(shell: TopoDS_Shape) -> list[list[_Step]]:
     return loops
 
 
-def _projected_curve(edge: TopoDS_Edge):  # -> Geom_BSplineCurve
+def _projected_curve(edge: TopoDS_Edge) -> Geom_BSplineCurve:
     """The edge's curve as a B-spline over the edge's range, with every pole moved to y = 0.
 
     Setting y to zero is an affine map, so the B-spline is exactly the projection."""
     adaptor = BRepAdaptor_Curve(edge)
     a, b = adaptor.FirstParameter(), adaptor.LastParameter()
-    curve = BRep_Tool.Curve_s(edge, a, b)
-    if not edge.Location().IsIdentity():
-        curve = curve.Transformed(edge.Location().Transformation())
+    curve = BRep_Tool.Curve_s(edge, a, b)  # located: this overload applies the location
     spline = GeomConvert.CurveToBSplineCurve_s(Geom_TrimmedCurve(curve, a, b))
     for i in range(1, spline.NbPoles() + 1):
         p = spline.Pole(i)
