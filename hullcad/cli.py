@@ -257,6 +257,67 @@ def check_cmd(
         raise typer.Exit(4)
 
 
+@app.command("hexmesh")
+def hexmesh_cmd(
+    source: Annotated[
+        Path, typer.Argument(help="network (.hcn/.json, converted first) or STEP/IGES/BREP file")
+    ],
+    size: Annotated[
+        float,
+        typer.Option(
+            help="lattice spacing s in the input's model units (a network's UNITS, the length "
+            "unit a STEP/IGES file declares): hexagons s across, sides s/sqrt(3)"
+        ),
+    ],
+    output: Annotated[Path, typer.Option("-o", "--output", help="VTU file (OBJ written beside)")],
+    relax: Annotated[bool, typer.Option("--som", help="self-organise (Kohonen SOM)")] = False,
+    json_out: Annotated[bool, typer.Option("--json")] = False,
+    plot_path: Annotated[Path | None, typer.Option("--plot", help="PNG of the mesh")] = None,
+) -> None:
+    """Hexagonal (graphene-like) mesh of the hull's faces, conforming across shared edges.
+
+    ``seconds`` is the meshing (and SOM) time; ``before`` holds the figures before the SOM
+    (null without --som).
+    """
+    import time
+
+    from hullcad.mesh import MeshError, hexagonal, quality, som, write_obj, write_vtu
+    from hullcad.mesh.source import NETWORK_SUFFIXES, load_shape
+    from hullcad.mesh.write import obj_path
+
+    if output.suffix.lower() != ".vtu":
+        raise MeshError(f"{output}: the output must be a .vtu file")
+    if source.suffix.lower() in NETWORK_SUFFIXES:
+        shape = load_shape(source, lambda network: _with_progress(network))
+    else:
+        shape = load_shape(source)
+    t0 = time.perf_counter()
+    mesh = hexagonal(shape, size)
+    meshed = time.perf_counter() - t0
+    before = quality(mesh)
+    if relax:
+        mesh = som(mesh)
+    seconds = time.perf_counter() - t0
+    after = quality(mesh) if relax else before
+    write_vtu(mesh, output)
+    write_obj(mesh, obj_path(output))
+    if plot_path is not None:
+        from hullcad.mesh.plot import plot_mesh
+
+        plot_mesh(
+            mesh,
+            plot_path,
+            title=f"{source.name}: {after.cells} cells, {after.hexagon_share:.1%} of interior "
+            f"hexagonal, edge CV {after.edge_cv:.1%}",
+        )
+    summary: dict[str, Any] = {**after.summary(), "seconds": round(seconds, 3)}
+    summary["before"] = {**before.summary(), "seconds": round(meshed, 3)} if relax else None
+    if json_out:
+        _print_json(summary)
+    else:
+        _table(f"{source} -> {output}", {**after.as_dict(), "seconds": summary["seconds"]})
+
+
 def main() -> None:
     """Entry point: run the app, turning hullcad errors into one line and exit code 2."""
     try:

@@ -1,0 +1,274 @@
+"""A shell's faces and edges as numpy: batched surface points and derivatives, edge curves.
+
+Meshing evaluates surfaces at hundreds of thousands of parameters, so each face's surface
+(any OCCT surface, converted to a B-spline when it is not one) is held as poles, weights and
+knots and evaluated in batches: the non-zero basis functions come from scipy, derivatives
+from the derivative nets (differences of poles), rational surfaces in homogeneous form.
+Edges stay OCCT curves: there are few edge points and they must lie exactly on the edge.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from OCP.BRep import BRep_Tool
+from OCP.BRepAdaptor import BRepAdaptor_Curve
+from OCP.collections import IndexedMap_TopoDS_Shape_TopTools_ShapeMapHasher as ShapeMap
+from OCP.GCPnts import GCPnts_AbscissaPoint, GCPnts_UniformAbscissa
+from OCP.Geom import Geom_BSplineSurface
+from OCP.GeomConvert import GeomConvert
+from OCP.TopAbs import TopAbs_REVERSED, TopAbs_VERTEX
+from OCP.TopExp import TopExp
+from OCP.TopoDS import TopoDS_Edge, TopoDS_Face, TopoDS_Shape
+
+from hullcad.errors import HullcadError
+from hullcad.exchange.shell import as_topods, edges_of, faces_of
+
+#: points per chunk of a batched evaluation (bounds the gathered-poles array to ~50 MB)
+CHUNK = 32768
+
+
+class MeshError(HullcadError):
+    """A shape that cannot be meshed, as one line naming the face or edge."""
+
+
+@dataclass(frozen=True, eq=False)
+class _Basis:
+    """One direction of a B-spline: flat knots and degree; non-zero basis values in batch."""
+
+    knots: np.ndarray
+    degree: int
+
+    @property
+    def domain(self) -> tuple[float, float]:
+        return float(self.knots[self.degree]), float(self.knots[-self.degree - 1])
+
+    def values(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """First pole index (n,), the degree + 1 non-zero basis values and their derivatives.
+
+        Cox-de Boor's triangle (Piegl and Tiller, A2.2), vectorised over the points.
+        """
+        t, p = self.knots, self.degree
+        low, high = self.domain
+        x = np.clip(np.asarray(x, float), low, high)
+        span = np.clip(np.searchsorted(t, x, side="right") - 1, p, len(t) - p - 2)
+        n = len(x)
+        values = np.zeros((n, p + 1))
+        values[:, 0] = 1.0
+        lower = np.zeros((n, p + 1))
+        left = np.zeros((n, p + 1))
+        right = np.zeros((n, p + 1))
+        for j in range(1, p + 1):
+            if j == p:
+                lower[:, :p] = values[:, :p]
+            left[:, j] = x - t[span + 1 - j]
+            right[:, j] = t[span + j] - x
+            saved = np.zeros(n)
+            for r in range(j):
+                den = right[:, r + 1] + left[:, j - r]
+                temp = values[:, r] / np.where(den != 0, den, 1.0)
+                values[:, r] = saved + right[:, r + 1] * temp
+                saved = left[:, j - r] * temp
+            values[:, j] = saved
+        slopes = np.zeros((n, p + 1))
+        for k in range(p + 1):
+            i = span - p + k
+            if k >= 1:
+                den = t[i + p] - t[i]
+                slopes[:, k] += p * lower[:, k - 1] / np.where(den != 0, den, 1.0)
+            if k <= p - 1:
+                den = t[i + p + 1] - t[i + 1]
+                slopes[:, k] -= p * lower[:, k] / np.where(den != 0, den, 1.0)
+        return span - p, values, slopes
+
+
+class FaceSurface:
+    """A face's surface for batched evaluation: points, first derivatives, projection."""
+
+    def __init__(self, face: TopoDS_Face, index: int) -> None:
+        self.index = index
+        self.reversed = face.Orientation() == TopAbs_REVERSED
+        surface = BRep_Tool.Surface_s(face)
+        if not isinstance(surface, Geom_BSplineSurface):
+            try:
+                surface = GeomConvert.SurfaceToBSplineSurface_s(surface)
+            except Exception as exc:  # OCCT raises Standard_Failure on what it cannot convert
+                raise MeshError(f"face {index}: surface is not convertible ({exc})") from None
+        else:
+            surface = surface.Copy()
+        if surface.IsUPeriodic():
+            surface.SetUNotPeriodic()
+        if surface.IsVPeriodic():
+            surface.SetVNotPeriodic()
+        nu, nv = surface.NbUPoles(), surface.NbVPoles()
+        hom = np.empty((nu, nv, 4))
+        for i in range(nu):
+            for j in range(nv):
+                w = surface.Weight(i + 1, j + 1)
+                hom[i, j, :3] = np.array(surface.Pole(i + 1, j + 1).Coord()) * w
+                hom[i, j, 3] = w
+        self.u = _Basis(_sequence(surface.UKnotSequence()), surface.UDegree())
+        self.v = _Basis(_sequence(surface.VKnotSequence()), surface.VDegree())
+        self._hom = hom.reshape(-1, 4)
+        self._nv = nv
+        umin, umax, vmin, vmax = _uv_bounds(face)
+        self.bounds = np.array([[umin, vmin], [umax, vmax]])
+
+    def clamp(self, uv: np.ndarray) -> np.ndarray:
+        """``uv`` clamped into the surface's parameter box."""
+        return np.clip(uv, self.bounds[0], self.bounds[1])
+
+    def points(self, uv: np.ndarray) -> np.ndarray:
+        """Surface points (n, 3) at parameters (n, 2), clamped into the domain."""
+        return self.evaluate(uv, derivatives=False)[0]
+
+    def evaluate(
+        self, uv: np.ndarray, derivatives: bool = True
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Points, d/du and d/dv (each (n, 3)) at ``uv`` (n, 2), clamped into the domain."""
+        uv = self.clamp(np.asarray(uv, float).reshape(-1, 2))
+        n = len(uv)
+        p, su, sv = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3))
+        for start in range(0, n, CHUNK):
+            sl = slice(start, start + CHUNK)
+            iu, nu, du = self.u.values(uv[sl, 0])
+            iv, nv, dv = self.v.values(uv[sl, 1])
+            rows = (iu[:, None] + np.arange(nu.shape[1]))[:, :, None] * self._nv
+            window = self._hom[(rows + (iv[:, None] + np.arange(nv.shape[1]))[:, None, :])]
+            h = np.einsum("na,nb,nabk->nk", nu, nv, window, optimize=True)
+            w = h[:, 3:]
+            p[sl] = h[:, :3] / w
+            if derivatives:
+                hu = np.einsum("na,nb,nabk->nk", du, nv, window, optimize=True)
+                hv = np.einsum("na,nb,nabk->nk", nu, dv, window, optimize=True)
+                su[sl] = (hu[:, :3] - hu[:, 3:] * p[sl]) / w
+                sv[sl] = (hv[:, :3] - hv[:, 3:] * p[sl]) / w
+        return p, su, sv
+
+    def extended(self, uv: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """As :meth:`evaluate`, the surface continued beyond its box by its tangent planes
+        (first-order, continuous), so steps may overshoot the boundary."""
+        uv = np.asarray(uv, float).reshape(-1, 2)
+        inner = self.clamp(uv)
+        p, su, sv = self.evaluate(inner)
+        out = uv - inner
+        return p + su * out[:, :1] + sv * out[:, 1:], su, sv
+
+    def normals(self, uv: np.ndarray) -> np.ndarray:
+        """Unit normals (n, 3), outward as the face is oriented."""
+        _, su, sv = self.evaluate(uv)
+        n = np.cross(su, sv)
+        n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
+        return -n if self.reversed else n
+
+    def project(self, uv: np.ndarray, targets: np.ndarray, iterations: int = 3) -> np.ndarray:
+        """Parameters of the surface points nearest ``targets``, by Gauss-Newton from ``uv``."""
+        uv = self.clamp(np.asarray(uv, float).reshape(-1, 2)).copy()
+        for _ in range(iterations):
+            p, su, sv = self.evaluate(uv)
+            uv = self.clamp(uv + tangent_step(su, sv, targets - p))
+        return uv
+
+
+def tangent_step(su: np.ndarray, sv: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """Parameter step (n, 2) whose image in the tangent plane is nearest ``d``: G^-1 J^T d.
+
+    G is the first fundamental form; a tiny regularisation keeps degenerate points finite.
+    """
+    e = np.einsum("ij,ij->i", su, su)
+    f = np.einsum("ij,ij->i", su, sv)
+    g = np.einsum("ij,ij->i", sv, sv)
+    a = np.einsum("ij,ij->i", su, d)
+    b = np.einsum("ij,ij->i", sv, d)
+    det = e * g - f * f
+    det = np.where(det > 1e-14 * (e * g + 1e-300), det, 1e-14 * (e * g) + 1e-300)
+    return np.stack([(g * a - f * b) / det, (e * b - f * a) / det], axis=1)
+
+
+def _sequence(array: Any) -> np.ndarray:
+    return np.array([array.Value(i) for i in range(array.Lower(), array.Upper() + 1)])
+
+
+def _uv_bounds(face: TopoDS_Face) -> tuple[float, float, float, float]:
+    from OCP.BRepTools import BRepTools
+
+    return BRepTools.UVBounds_s(face)
+
+
+class EdgeCurve:
+    """A shell edge: its 3D curve, arc length, and the parameter curves on its faces."""
+
+    def __init__(self, edge: TopoDS_Edge, index: int) -> None:
+        self.index = index
+        self.edge = edge
+        self.degenerate = BRep_Tool.Degenerated_s(edge)
+        self.first, self.last = BRep_Tool.Range_s(edge)
+        self._curve = None if self.degenerate else BRepAdaptor_Curve(edge)
+        self.length = 0.0 if self._curve is None else GCPnts_AbscissaPoint.Length_s(self._curve)
+
+    def uniform(self, segments: int) -> np.ndarray:
+        """``segments`` + 1 parameters spaced evenly by arc length, ends included."""
+        if self._curve is None or segments < 1:
+            return np.array([self.first, self.last])
+        ua = GCPnts_UniformAbscissa(self._curve, segments + 1, self.first, self.last, 1e-9)
+        if not ua.IsDone() or ua.NbPoints() != segments + 1:
+            return np.linspace(self.first, self.last, segments + 1)
+        return np.array([ua.Parameter(i) for i in range(1, segments + 2)])
+
+    def points(self, t: np.ndarray) -> np.ndarray:
+        """Points (n, 3) at parameters ``t``."""
+        if self._curve is None:
+            return np.repeat([BRep_Tool.Pnt_s(TopExp.FirstVertex_s(self.edge)).Coord()], len(t), 0)
+        return np.array([self._curve.Value(float(x)).Coord() for x in t])
+
+    def tangents(self, t: np.ndarray) -> np.ndarray:
+        """First derivatives (n, 3) at parameters ``t`` (zero on a degenerate edge)."""
+        if self._curve is None:
+            return np.zeros((len(t), 3))
+        return np.array([self._curve.DN(float(x), 1).Coord() for x in t])
+
+    def uv(self, face: TopoDS_Face, t: np.ndarray, edge: TopoDS_Edge | None = None) -> np.ndarray:
+        """Parameters (n, 2) on ``face`` of the edge points at ``t``; ``edge`` picks the oriented
+        use of a seam edge."""
+        pcurve = BRep_Tool.CurveOnSurface_s(edge if edge is not None else self.edge, face, 0.0, 0.0)
+        if pcurve is None:
+            raise MeshError(f"edge {self.index}: no parameter curve on face")
+        return np.array([pcurve.Value(float(x)).Coord() for x in t])
+
+
+class ShellGeometry:
+    """Every face and edge of a shape, in :func:`faces_of` / :func:`edges_of` order."""
+
+    def __init__(self, shape: TopoDS_Shape) -> None:
+        shape = as_topods(shape)
+        self.shape = shape
+        self.faces: list[TopoDS_Face] = faces_of(shape)
+        if not self.faces:
+            raise MeshError("shape has no faces")
+        self.surfaces = [FaceSurface(f, i) for i, f in enumerate(self.faces)]
+        self.edges: list[TopoDS_Edge] = edges_of(shape)
+        self.curves = [EdgeCurve(e, i) for i, e in enumerate(self.edges)]
+        self._edge_map = ShapeMap()
+        for e in self.edges:
+            self._edge_map.Add(e)
+        self.vertices = ShapeMap()
+        TopExp.MapShapes_s(shape, TopAbs_VERTEX, self.vertices)
+
+    def edge_index(self, edge: TopoDS_Edge) -> int:
+        """Index of ``edge`` (any orientation) in :attr:`edges`."""
+        return self._edge_map.FindIndex(edge) - 1
+
+    def vertex_index(self, vertex: Any) -> int:
+        return self.vertices.FindIndex(vertex) - 1
+
+    def bbox_diagonal(self) -> float:
+        """Diagonal of the shape's bounding box."""
+        from OCP.Bnd import Bnd_Box
+        from OCP.BRepBndLib import BRepBndLib
+
+        box = Bnd_Box()
+        BRepBndLib.Add_s(self.shape, box)
+        low, high = np.array(box.CornerMin().Coord()), np.array(box.CornerMax().Coord())
+        return float(np.linalg.norm(high - low))
