@@ -162,7 +162,8 @@ def stitch(index: int, lattice: Lattice, loops: list[Loop], points: np.ndarray) 
     indexed by the loops' node ids) by a Delaunay triangulation in the lattice's flat chart."""
     s = lattice.size
     uv_loops = [loop.uv for loop in loops]
-    usable = np.flatnonzero(lattice.inside & _inside(uv_loops, lattice.uv))
+    in_uv = lattice.inside & _inside(uv_loops, lattice.uv)
+    usable = np.flatnonzero(in_uv)
     if len(usable) == 0:
         usable = np.flatnonzero(lattice.inside)
     tree = cKDTree(lattice.points[usable])
@@ -199,14 +200,20 @@ def stitch(index: int, lattice: Lattice, loops: list[Loop], points: np.ndarray) 
     dist_mid, which = mid_tree.query(flat, k=k)
     dist_mid, which = dist_mid.reshape(len(flat), k), which.reshape(len(flat), k)
     gabriel = np.all(dist_mid > 1.02 * half[which], axis=1)
-    keep = lattice.inside & _inside(flat_loops, flat) & (near_boundary > CLEARANCE * s) & gabriel
+    # the chart and the parameters agree on what is inside except near the boundary
+    inside = in_uv.copy()
+    near = np.flatnonzero(near_boundary < 2 * s)
+    inside[near] = lattice.inside[near] & _inside(flat_loops, flat[near])
+    keep = inside & (near_boundary > CLEARANCE * s) & gabriel
     for _ in range(RECOVERY_ROUNDS + 1):
         kept = np.flatnonzero(keep)
         local = np.vstack([flat[kept], boundary])
         triangles = _delaunay(local)
-        centroid = local[triangles].mean(axis=1)
-        triangles = triangles[_inside(flat_loops, centroid)]
         base = len(kept)
+        # triangles of kept lattice nodes only are inside; test those touching the boundary
+        edgy = np.flatnonzero((triangles >= base).any(axis=1))
+        out = edgy[~_inside(flat_loops, local[triangles[edgy]].mean(axis=1))]
+        triangles = np.delete(triangles, out, axis=0)
         present = set(
             (triangles[:, [0, 1, 2]] * (len(local) + 1) + triangles[:, [1, 2, 0]]).ravel().tolist()
         )

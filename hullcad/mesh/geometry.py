@@ -84,6 +84,12 @@ class _Basis:
         return span - p, values, slopes
 
 
+def _contract(bu: np.ndarray, bv: np.ndarray, window: np.ndarray) -> np.ndarray:
+    """Sum over the window of bu[a] bv[b] poles[a, b]: (n, a), (n, b), (n, a * b, k) -> (n, k)."""
+    weights = (bu[:, :, None] * bv[:, None, :]).reshape(len(bu), 1, -1)
+    return np.matmul(weights, window)[:, 0, :]
+
+
 class FaceSurface:
     """A face's surface for batched evaluation: points, first derivatives, projection."""
 
@@ -137,12 +143,14 @@ class FaceSurface:
             iv, nv, dv = self.v.values(uv[sl, 1])
             rows = (iu[:, None] + np.arange(nu.shape[1]))[:, :, None] * self._nv
             window = self._hom[(rows + (iv[:, None] + np.arange(nv.shape[1]))[:, None, :])]
-            h = np.einsum("na,nb,nabk->nk", nu, nv, window, optimize=True)
+            n = len(iu)
+            window = window.reshape(n, -1, 4)
+            h = _contract(nu, nv, window)
             w = h[:, 3:]
             p[sl] = h[:, :3] / w
             if derivatives:
-                hu = np.einsum("na,nb,nabk->nk", du, nv, window, optimize=True)
-                hv = np.einsum("na,nb,nabk->nk", nu, dv, window, optimize=True)
+                hu = _contract(du, nv, window)
+                hv = _contract(nu, dv, window)
                 su[sl] = (hu[:, :3] - hu[:, 3:] * p[sl]) / w
                 sv[sl] = (hv[:, :3] - hv[:, 3:] * p[sl]) / w
         return p, su, sv
@@ -155,6 +163,19 @@ class FaceSurface:
         p, su, sv = self.evaluate(inner)
         out = uv - inner
         return p + su * out[:, :1] + sv * out[:, 1:], su, sv
+
+    def line_length(self, axis: int, through: np.ndarray | None = None) -> float:
+        """Length on the surface of a parameter line along ``axis`` (0: u-line, 1: v-line):
+        the one ``through`` given parameters, else the longest of three (both ends, middle)."""
+        low, high = self.bounds
+        starts = [through] if through is not None else [low + f * (high - low) for f in (0, 0.5, 1)]
+        best = 0.0
+        for at in starts:
+            uv = np.repeat(np.asarray(at, float)[None], 33, axis=0)
+            uv[:, axis] = np.linspace(low[axis], high[axis], 33)
+            p = self.points(uv)
+            best = max(best, float(np.linalg.norm(np.diff(p, axis=0), axis=1).sum()))
+        return best
 
     def normals(self, uv: np.ndarray) -> np.ndarray:
         """Unit normals (n, 3), outward as the face is oriented."""

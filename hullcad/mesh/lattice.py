@@ -73,6 +73,10 @@ def _keys(ij: np.ndarray) -> np.ndarray:
     return (ij[:, 0].astype(np.int64) + _KEY) * (2 * _KEY) + (ij[:, 1] + _KEY)
 
 
+def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return np.einsum("ij,ij->i", a, b)
+
+
 def step(
     surface: FaceSurface,
     uv: np.ndarray,
@@ -95,12 +99,13 @@ def step(
     first = tangent_step(su, sv, d)
     reach = np.linalg.norm(first, axis=1)
     out = uv + first
+    active = np.arange(len(uv))
     for _ in range(iterations):
-        p, su, sv = surface.extended(out)
-        r = d - (p - origin)
-        ra, rb = np.einsum("ij,ij->i", r, e1), np.einsum("ij,ij->i", r, e2)
-        m11, m12 = np.einsum("ij,ij->i", su, e1), np.einsum("ij,ij->i", sv, e1)
-        m21, m22 = np.einsum("ij,ij->i", su, e2), np.einsum("ij,ij->i", sv, e2)
+        p, su, sv = surface.extended(out[active])
+        r = d[active] - (p - origin[active])
+        a1, a2 = e1[active], e2[active]
+        ra, rb = _dot(r, a1), _dot(r, a2)
+        m11, m12, m21, m22 = _dot(su, a1), _dot(sv, a1), _dot(su, a2), _dot(sv, a2)
         det = m11 * m22 - m12 * m21
         ok = np.abs(det) > 1e-12 * (np.abs(m11 * m22) + np.abs(m12 * m21) + 1e-300)
         det = np.where(ok, det, 1.0)
@@ -112,8 +117,12 @@ def step(
             axis=1,
         )
         length = np.linalg.norm(delta, axis=1)
-        delta *= np.minimum(1.0, reach / np.maximum(length, 1e-300))[:, None]
-        out = out + delta
+        delta *= np.minimum(1.0, reach[active] / np.maximum(length, 1e-300))[:, None]
+        out[active] += delta
+        # converged: the last correction is a tiny part of the step
+        active = active[length > 1e-9 * np.maximum(reach[active], 1e-300)]
+        if not len(active):
+            break
     p, _, _ = surface.extended(out)
     r = d - (p - origin)
     target = np.linalg.norm(ab, axis=1)
@@ -142,12 +151,14 @@ def march(
     start = (low + high) / 2 if start is None else np.asarray(start, float)
     _, su, sv = surface.evaluate(start[None])
     if along is None:
-        along = (sv if _longer_direction(surface, start) == 1 else su)[0]
+        longer_v = surface.line_length(1, start) > surface.line_length(0, start)
+        along = (sv if longer_v else su)[0]
     _, e1, _ = _frame(su, sv, np.asarray(along, float).reshape(1, 3))
     ij, uv, frames = [np.zeros((1, 2), int)], [start[None]], [e1]
     seen = {int(_keys(ij[0])[0])}
     front_ij, front_uv, front_e1 = ij[0], uv[0], e1
-    limit = int(4 * (_extent(surface) / size) ** 2) + 64
+    extent = surface.line_length(0) + surface.line_length(1)
+    limit = int(4 * (extent / size) ** 2) + 64
     total = 1
     while len(front_ij):
         p0, su, sv = surface.extended(front_uv)
@@ -155,21 +166,25 @@ def march(
         n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
         e2 = np.cross(n, front_e1)
         cand_ij = (front_ij[:, None, :] + _OFFSETS[None]).reshape(-1, 2)
+        keys = _keys(cand_ij)
+        fresh = np.flatnonzero([int(k) not in seen for k in keys.tolist()])
+        if not len(fresh):
+            break
+        parent = fresh // 6
         cand_uv, found = step(
             surface,
-            np.repeat(front_uv, 6, 0),
-            np.repeat(p0, 6, 0),
-            np.repeat(front_e1, 6, 0),
-            np.repeat(e2, 6, 0),
-            np.tile(size * _STEPS, (len(front_ij), 1)),
+            front_uv[parent],
+            p0[parent],
+            front_e1[parent],
+            e2[parent],
+            size * _STEPS[fresh % 6],
         )
-        cand_e1 = np.repeat(front_e1, 6, 0)
-        keys = _keys(cand_ij)
+        cand_e1 = front_e1[parent]
         # a step that failed beyond the box still gives an overhang node (never a mesh node)
-        found |= ~box.inside(cand_uv)
-        new = found & np.array([int(k) not in seen for k in keys], bool)
+        new = found | ~box.inside(cand_uv)
         if not new.any():
             break
+        keys, cand_ij = keys[fresh], cand_ij[fresh]
         keys, cand_ij, cand_uv, cand_e1 = keys[new], cand_ij[new], cand_uv[new], cand_e1[new]
         unique, first, group = np.unique(keys, return_index=True, return_inverse=True)
         count = np.bincount(group)[:, None]
@@ -195,30 +210,3 @@ def march(
     n = np.cross(su, sv)
     n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
     return Lattice(ij_all, uv_all, points, e1_all, np.cross(n, e1_all), box.inside(uv_all), size)
-
-
-def _longer_direction(surface: FaceSurface, at: np.ndarray) -> int:
-    """0 when the u-line through ``at`` is longer on the surface than the v-line, else 1."""
-    lengths = []
-    for axis in (0, 1):
-        uv = np.repeat(at[None], 33, axis=0)
-        uv[:, axis] = np.linspace(surface.bounds[0, axis], surface.bounds[1, axis], 33)
-        p = surface.points(uv)
-        lengths.append(float(np.linalg.norm(np.diff(p, axis=0), axis=1).sum()))
-    return int(lengths[1] > lengths[0])
-
-
-def _extent(surface: FaceSurface) -> float:
-    """A length at least the surface's diameter (sum of the longest iso-lines)."""
-    low, high = surface.bounds
-    total = 0.0
-    for axis in (0, 1):
-        best = 0.0
-        for frac in (0.0, 0.5, 1.0):
-            at = low + frac * (high - low)
-            uv = np.repeat(at[None], 33, axis=0)
-            uv[:, axis] = np.linspace(low[axis], high[axis], 33)
-            p = surface.points(uv)
-            best = max(best, float(np.linalg.norm(np.diff(p, axis=0), axis=1).sum()))
-        total += best
-    return total

@@ -34,10 +34,10 @@ REACH = 3
 class Schedule:
     """How the SOM learns: epochs, samples per lattice point, decaying rate and radius."""
 
-    epochs: int = 40
-    samples: float = 12.0
-    rate: tuple[float, float] = (0.6, 0.1)
-    radius: tuple[float, float] = (1.0, 0.25)
+    epochs: int = 60
+    samples: float = 16.0
+    rate: tuple[float, float] = (0.5, 0.05)
+    radius: tuple[float, float] = (0.5, 0.15)
     tolerance: float = 2e-3
     slide: bool = True
     seed: int = 0
@@ -121,28 +121,28 @@ def _rings(tri: Triangulation) -> np.ndarray:
     return ring
 
 
-def _samples(surface: FaceSurface, size: float, per_point: float, rng: np.random.Generator):
-    """Points (n, 3) jittered on a parameter grid, with their area weights (n,)."""
-    low, high = surface.bounds
-    lengths = []
-    for axis in (0, 1):
-        best = 0.0
-        for frac in (0.0, 0.5, 1.0):
-            at = low + frac * (high - low)
-            uv = np.repeat(at[None], 33, axis=0)
-            uv[:, axis] = np.linspace(low[axis], high[axis], 33)
-            p = surface.points(uv)
-            best = max(best, float(np.linalg.norm(np.diff(p, axis=0), axis=1).sum()))
-        lengths.append(best)
-    spacing = size / np.sqrt(per_point / np.sqrt(0.75))
-    nu, nv = (max(2, int(np.ceil(x / spacing))) for x in lengths)
-    i, j = np.meshgrid(np.arange(nu), np.arange(nv), indexing="ij")
-    cell = (high - low) / np.array([nu, nv])
-    # one random shift of the whole grid: evenly spread samples, unbiased over epochs
-    uv = low + (np.stack([i.ravel(), j.ravel()], 1) + rng.random(2)) * cell
-    p, su, sv = surface.evaluate(uv)
-    weight = np.linalg.norm(np.cross(su, sv), axis=1) * cell[0] * cell[1]
-    return p, weight
+class _Samples:
+    """Each face's SOM inputs: a parameter grid (cells about s / sqrt(samples per point) on
+    the surface) shifted as a whole by a new random offset every epoch, so that each epoch
+    sees evenly spread samples and the epochs together are unbiased (a grid reused would
+    alias). Weights are the area each sample stands for (|S_u x S_v| du dv)."""
+
+    def __init__(
+        self, surface: FaceSurface, size: float, per_point: float, rng: np.random.Generator
+    ) -> None:
+        low, high = surface.bounds
+        lengths = [surface.line_length(axis) for axis in (0, 1)]
+        spacing = size / np.sqrt(per_point / np.sqrt(0.75))
+        self.shape = tuple(max(2, int(np.ceil(x / spacing))) for x in lengths)
+        self.surface, self.rng, self.low, self.high = surface, rng, low, high
+
+    def grid(self) -> tuple[np.ndarray, np.ndarray]:
+        nu, nv = self.shape
+        i, j = np.meshgrid(np.arange(nu), np.arange(nv), indexing="ij")
+        cell = (self.high - self.low) / np.array([nu, nv])
+        uv = self.low + (np.stack([i.ravel(), j.ravel()], 1) + self.rng.random(2)) * cell
+        p, su, sv = self.surface.evaluate(uv)
+        return p, np.linalg.norm(np.cross(su, sv), axis=1) * cell[0] * cell[1]
 
 
 def relax(
@@ -159,6 +159,9 @@ def relax(
     param = tri.param.copy()
     occ_uv = tri.occ_uv.copy()
     sliding = np.flatnonzero(tri.kind == ON_EDGE) if schedule.slide else np.zeros(0, int)
+    sampler = {
+        f.index: _Samples(geometry.surfaces[f.index], size, schedule.samples, rng) for f in faces
+    }
     moves: list[float] = []
     for epoch in range(schedule.epochs):
         rate, radius = schedule.at(epoch)
@@ -167,7 +170,7 @@ def relax(
         edge_den = np.zeros(len(points))
         for face in faces:
             surface = geometry.surfaces[face.index]
-            x, w = _samples(surface, size, schedule.samples, rng)
+            x, w = sampler[face.index].grid()
             local = points[face.points]
             _, bmu = cKDTree(local).query(x)
             weight = np.bincount(bmu, w, minlength=len(local))
