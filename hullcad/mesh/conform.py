@@ -21,7 +21,7 @@ from OCP.TopExp import TopExp, TopExp_Explorer
 from OCP.TopoDS import TopoDS
 from scipy.spatial import Delaunay, cKDTree
 
-from hullcad.mesh.geometry import MeshError, ShellGeometry
+from hullcad.mesh.geometry import FaceSurface, MeshError, ShellGeometry
 from hullcad.mesh.lattice import Lattice, march
 from hullcad.mesh.model import AT_VERTEX, INNER, ON_EDGE, Triangulation
 
@@ -224,9 +224,10 @@ def stitch(index: int, lattice: Lattice, loops: list[Loop], points: np.ndarray) 
         drop = cKDTree(flat[kept]).query_ball_point(mid[missing], 2.0 * half[missing] + 1e-12)
         gone = {kept[i] for group in drop for i in group}
         if not gone:
+            x, y, z = points[np.concatenate([loop.nodes for loop in loops])[seg_a[missing][0]]]
             raise MeshError(
-                f"face {index}: boundary points cannot be stitched "
-                f"(the edges cross in the face's chart)"
+                f"face {index}: the boundary cannot be stitched near ({x:.4g}, {y:.4g}, {z:.4g}); "
+                "its edges cross in the face's chart (the surface folds there?)"
             )
         keep[list(gone)] = False
     else:
@@ -264,6 +265,40 @@ def _start(loops: list[Loop], points: np.ndarray) -> tuple[np.ndarray, np.ndarra
     return loop.uv[i], along
 
 
+def _reach(lattice: Lattice, loops: list[Loop], points: np.ndarray) -> tuple[float, int]:
+    """Farthest distance from a boundary point to the lattice (inside nodes), and that point."""
+    inside = lattice.points[lattice.inside]
+    if not len(inside):
+        return float("inf"), int(loops[0].nodes[0])
+    nodes = np.concatenate([loop.nodes for loop in loops])
+    dist, _ = cKDTree(inside).query(points[nodes])
+    k = int(np.argmax(dist))
+    return float(dist[k]), int(nodes[k])
+
+
+def _covering_lattice(
+    index: int, surface: FaceSurface, size: float, loops: list[Loop], points: np.ndarray
+) -> Lattice:
+    """The face's lattice, started on its longest edge, or from the middle of the face when
+    that one does not reach the whole boundary (growth stops where steps cannot be solved:
+    a fold, a degenerate parametrisation)."""
+    lattice = march(surface, size, *_start(loops, points))
+    gap, where = _reach(lattice, loops, points)
+    if gap <= 1.5 * size:
+        return lattice
+    middle = march(surface, size)
+    gap_middle, where_middle = _reach(middle, loops, points)
+    if gap_middle <= 1.5 * size:
+        return middle
+    if gap_middle < gap:
+        gap, where = gap_middle, where_middle
+    x, y, z = points[where]
+    raise MeshError(
+        f"face {index}: the lattice stops {gap:.3g} short of the boundary at "
+        f"({x:.4g}, {y:.4g}, {z:.4g}); the surface folds or its parametrisation degenerates there"
+    )
+
+
 def triangulate(geometry: ShellGeometry, size: float) -> Triangulation:
     """Every face marched and stitched to the shared edge points: one triangulation."""
     divided = divide_edges(geometry, size)
@@ -275,7 +310,7 @@ def triangulate(geometry: ShellGeometry, size: float) -> Triangulation:
     count, occurrences = m, 0
     for f, surface in enumerate(geometry.surfaces):
         loops = face_loops(geometry, f, divided)
-        lattice = march(surface, size, *_start(loops, divided.points))
+        lattice = _covering_lattice(f, surface, size, loops, divided.points)
         part = stitch(f, lattice, loops, divided.points)
         k = len(part.kept)
         points.append(lattice.points[part.kept])

@@ -1,0 +1,236 @@
+"""Hexagonal meshing (issue 6): the paper's marching lattice and its honeycomb, SOM, quality,
+a conforming mesh across shared edges, VTU/OBJ files and the ``hexmesh`` command."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import meshio
+import numpy as np
+import pytest
+from scipy.spatial import cKDTree
+
+from hullcad.convert import convert
+from hullcad.exchange import faces_of, mirror_y, sew, write_step
+from hullcad.mesh import HexMesh, MeshError, hexagonal, quality, som, write_obj, write_vtu
+from hullcad.mesh.model import INNER
+from hullcad.mesh.quality import Quality
+from hullcad.network import read_network
+
+ROOT = Path(__file__).resolve().parent.parent
+FIXTURES = ROOT / "fixtures"
+
+
+def _length(shape) -> float:
+    """The hull's length L: the x extent of its shell."""
+    from OCP.Bnd import Bnd_Box
+    from OCP.BRepBndLib import BRepBndLib
+
+    box = Bnd_Box()
+    BRepBndLib.Add_s(shape, box)
+    return box.CornerMax().X() - box.CornerMin().X()
+
+
+@pytest.fixture(scope="module")
+def wigley():
+    return convert(read_network(FIXTURES / "wigley.hcn")).shape
+
+
+@pytest.fixture(scope="module")
+def type_a():
+    return convert(read_network(FIXTURES / "type_a.hcn")).shape
+
+
+@pytest.fixture(scope="module")
+def wigley_mesh(wigley) -> tuple[HexMesh, HexMesh, Quality, Quality]:
+    mesh = hexagonal(wigley, _length(wigley) / 100)
+    relaxed = som(mesh)
+    return mesh, relaxed, quality(mesh), quality(relaxed)
+
+
+@pytest.fixture(scope="module")
+def type_a_mesh(type_a) -> HexMesh:
+    return hexagonal(type_a, _length(type_a) / 100)
+
+
+def test_wigley_meets_the_issue_figures_at_l_over_100(wigley_mesh) -> None:
+    _, _, before, after = wigley_mesh
+    assert after.hexagon_share >= 0.95
+    assert after.edge_cv <= 0.05
+    assert after.edge_cv < before.edge_cv
+    assert after.angle_p95_deg <= 10.0
+    assert after.interior_cells > 0.6 * after.cells
+
+
+def test_size_is_the_lattice_spacing(wigley, wigley_mesh) -> None:
+    """Triangle sides near s, hexagon sides near s / sqrt(3), cells about area / (0.87 s^2)."""
+    mesh, _, _, q = wigley_mesh
+    s = mesh.size
+    tri = mesh.triangulation
+    inner = np.all(tri.kind[tri.triangles] == INNER, axis=1)
+    t = tri.triangles[inner]
+    sides = np.linalg.norm(tri.points[t] - tri.points[np.roll(t, 1, axis=1)], axis=2)
+    assert sides.mean() == pytest.approx(s, rel=0.01)
+    assert q.edge_mean == pytest.approx(s / np.sqrt(3), rel=0.05)
+    from hullcad.mesh import expected_cells
+    from hullcad.mesh.geometry import ShellGeometry
+
+    assert mesh.cell_count == pytest.approx(expected_cells(ShellGeometry(wigley), s), rel=0.15)
+
+
+def test_nodes_lie_on_the_shell(wigley, wigley_mesh) -> None:
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeVertex
+    from OCP.BRepExtrema import BRepExtrema_DistShapeShape
+    from OCP.gp import gp_Pnt
+
+    for mesh in wigley_mesh[:2]:
+        pick = np.random.default_rng(1).choice(len(mesh.nodes), 40, replace=False)
+        for p in mesh.nodes[pick]:
+            vertex = BRepBuilderAPI_MakeVertex(gp_Pnt(*map(float, p))).Vertex()
+            assert BRepExtrema_DistShapeShape(vertex, wigley).Value() < 1e-6
+
+
+def test_som_keeps_vertices_and_edge_points_on_their_edges(wigley_mesh) -> None:
+    mesh, relaxed, _, _ = wigley_mesh
+    before, after = mesh.triangulation, relaxed.triangulation
+    vertices = before.kind == 2
+    assert np.array_equal(before.points[vertices], after.points[vertices])
+    on_edge = np.flatnonzero(before.kind == 1)
+    moved = np.linalg.norm(after.points[on_edge] - before.points[on_edge], axis=1)
+    assert moved.max() > 0  # they slide
+    for k in on_edge[:: max(1, len(on_edge) // 30)]:
+        curve = mesh.geometry.curves[after.edge[k]]
+        assert np.allclose(curve.points(after.param[[k]])[0], after.points[k], atol=1e-9)
+
+
+def test_som_is_deterministic(type_a_mesh) -> None:
+    from hullcad.mesh import Schedule
+
+    short = Schedule(epochs=5)
+    assert np.array_equal(som(type_a_mesh, short).nodes, som(type_a_mesh, short).nodes)
+
+
+def _shared_edges(mesh: HexMesh) -> dict[int, set[int]]:
+    """Shell edges with the faces that have them, for edges of two faces."""
+    tri = mesh.triangulation
+    faces: dict[int, set[int]] = {}
+    for e, f in zip(tri.occ_edge, tri.occ_face, strict=True):
+        faces.setdefault(int(e), set()).add(int(f))
+    return {e: fs for e, fs in faces.items() if len(fs) == 2}
+
+
+def _assert_conforming(mesh: HexMesh) -> None:
+    shared = _shared_edges(mesh)
+    assert shared, "no shared edge to check"
+    # no two distinct nodes within 1e-6 m anywhere (so none along a shared edge)
+    assert not cKDTree(mesh.nodes).query_pairs(1e-6)
+    # every node on a shared edge is a corner of cells of both faces
+    cell_of = np.repeat(np.arange(mesh.cell_count), mesh.sides)
+    used_by: dict[int, set[int]] = {}
+    for node, cell in zip(mesh.cell_nodes.tolist(), cell_of.tolist(), strict=True):
+        used_by.setdefault(node, set()).add(int(mesh.cell_face[cell]))
+    on_shared = np.flatnonzero(np.isin(mesh.node_edge, list(shared)))
+    assert len(on_shared) > 0
+    for node in on_shared:
+        assert used_by[int(node)] == shared[int(mesh.node_edge[node])]
+    # no cracks: every cell side is shared by two cells, except along free edges
+    sides, _ = mesh.cell_edges()
+    _, count = np.unique(np.sort(sides, axis=1), axis=0, return_counts=True)
+    assert set(count.tolist()) <= {1, 2}
+    ones = np.unique(np.sort(sides, axis=1), axis=0)[count == 1]
+    free = set(range(len(mesh.geometry.curves))) - set(shared)
+    for a, b in ones:  # each has an edge point or edge midpoint, which names its edge
+        assert int(mesh.node_edge[a]) in free or int(mesh.node_edge[b]) in free
+
+
+def test_type_a_mesh_conforms_across_its_patches(type_a_mesh) -> None:
+    assert len(set(type_a_mesh.cell_face.tolist())) == 3
+    _assert_conforming(type_a_mesh)
+
+
+def test_both_halves_of_wigley_conform_at_the_centreline(wigley) -> None:
+    both = sew(faces_of(wigley) + faces_of(mirror_y(wigley)), 1e-5).shape
+    mesh = hexagonal(both, _length(wigley) / 100)
+    assert len(_shared_edges(mesh)) >= 2  # keel and ends are shared by the two halves
+    _assert_conforming(mesh)
+
+
+def test_vtu_and_obj_read_back(type_a_mesh, tmp_path: Path) -> None:
+    write_vtu(type_a_mesh, tmp_path / "m.vtu")
+    write_obj(type_a_mesh, tmp_path / "m.obj")
+    back = meshio.read(tmp_path / "m.vtu")
+    assert sum(len(block.data) for block in back.cells) == type_a_mesh.cell_count
+    assert len(back.points) == len(type_a_mesh.nodes)
+    assert np.allclose(back.points, type_a_mesh.nodes)
+    faces = [ln for ln in (tmp_path / "m.obj").read_text().splitlines() if ln.startswith("f ")]
+    assert len(faces) == type_a_mesh.cell_count
+    assert sorted({int(b) for b in np.concatenate(back.cell_data["sides"])}) == sorted(
+        set(type_a_mesh.sides.tolist())
+    )
+
+
+def test_bad_sizes_are_refused(type_a) -> None:
+    with pytest.raises(MeshError, match="positive"):
+        hexagonal(type_a, 0.0)
+    with pytest.raises(MeshError, match="more than"):
+        hexagonal(type_a, 1e-5)
+
+
+def _hexmesh(*args: str | Path, cwd: Path) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "hullcad", "hexmesh", *map(str, args)],
+        capture_output=True,
+        text=True,
+        cwd=cwd,
+        timeout=600,
+    )
+
+
+def test_cli_json_keys_files_and_plot(type_a, tmp_path: Path) -> None:
+    write_step(type_a, tmp_path / "a.stp", "M")
+    result = _hexmesh(
+        "a.stp",
+        "--size",
+        "0.24",
+        "-o",
+        "out/a.vtu",
+        "--som",
+        "--json",
+        "--plot",
+        "a.png",
+        cwd=tmp_path,
+    )
+    assert result.returncode == 0, result.stderr
+    data = json.loads(result.stdout)
+    keys = ["cells", "hexagon_share", "edge_cv", "angle_p95_deg", "area_cv", "seconds"]
+    assert list(data) == [*keys, "before"]
+    assert list(data["before"]) == keys
+    assert data["cells"] == data["before"]["cells"] > 1000
+    assert data["edge_cv"] < data["before"]["edge_cv"]
+    back = meshio.read(tmp_path / "out" / "a.vtu")
+    assert sum(len(b.data) for b in back.cells) == data["cells"]
+    assert (tmp_path / "out" / "a.obj").stat().st_size > 0
+    assert (tmp_path / "a.png").read_bytes()[:4] == b"\x89PNG"
+
+
+@pytest.mark.parametrize(
+    ("args", "fragment"),
+    [
+        (("missing.stp", "--size", "1"), "missing.stp: no such file"),
+        (("a.stp", "--size", "-1"), "size must be a positive length"),
+        (("a.stp", "--size", "1e-6"), "more than"),
+        (("a.txt", "--size", "1"), "unknown file type"),
+    ],
+)
+def test_cli_bad_input_one_line_exit_2(type_a, tmp_path: Path, args, fragment) -> None:
+    write_step(type_a, tmp_path / "a.stp", "M")
+    (tmp_path / "a.txt").write_text("not a hull\n")
+    result = _hexmesh(*args, "-o", "m.vtu", cwd=tmp_path)
+    assert result.returncode == 2, result.stderr
+    assert "Traceback" not in result.stderr
+    lines = result.stderr.splitlines()
+    assert len(lines) == 1 and fragment in lines[0], result.stderr
+    assert not (tmp_path / "m.vtu").exists() and not (tmp_path / "m.obj").exists()
