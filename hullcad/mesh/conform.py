@@ -21,7 +21,7 @@ from OCP.TopExp import TopExp, TopExp_Explorer
 from OCP.TopoDS import TopoDS
 from scipy.spatial import Delaunay, cKDTree
 
-from hullcad.mesh.geometry import FaceSurface, MeshError, ShellGeometry
+from hullcad.mesh.geometry import MeshError, ShellGeometry
 from hullcad.mesh.lattice import Lattice, march
 from hullcad.mesh.model import AT_VERTEX, INNER, ON_EDGE, Triangulation
 
@@ -44,9 +44,12 @@ class EdgePoints:
     params: list[np.ndarray]
 
 
-def divide_edges(geometry: ShellGeometry, size: float) -> EdgePoints:
-    """Shell vertices, then each edge's inner points at even arc length (spacing near
-    ``size``, at least two segments, three on a closed edge, so segments are told apart)."""
+def divide_edges(
+    geometry: ShellGeometry, size: float, factors: np.ndarray | None = None
+) -> EdgePoints:
+    """Shell vertices, then each edge's inner points at even arc length, spacing near
+    ``size`` times the edge's factor (at least two segments, three on a closed edge, so
+    segments are told apart)."""
     from OCP.BRep import BRep_Tool
 
     vertex_points = [
@@ -67,7 +70,8 @@ def divide_edges(geometry: ShellGeometry, size: float) -> EdgePoints:
             chains.append(np.array([first, last]))
             params.append(np.array([curve.first, curve.last]))
             continue
-        segments = max(3 if first == last else 2, int(round(curve.length / size)))
+        spacing = size * (1.0 if factors is None else factors[curve.index])
+        segments = max(3 if first == last else 2, int(round(curve.length / spacing)))
         t = curve.uniform(segments)
         inner = np.arange(count, count + segments - 1)
         count += segments - 1
@@ -246,71 +250,103 @@ def _delaunay(points: np.ndarray) -> np.ndarray:
     return tri[np.abs(area) > 0]
 
 
-def _start(loops: list[Loop], points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Where a face's lattice starts: the edge point nearest the middle of the face's longest
-    edge, rows along that edge, so that the lattice lines up with it."""
-    best, where = -1.0, (0, 0)
-    for k, loop in enumerate(loops):
-        p = points[loop.nodes]
-        chord = np.linalg.norm(np.roll(p, -1, axis=0) - p, axis=1)
-        for e in np.unique(loop.edge):
-            sel = np.flatnonzero(loop.edge == e)
-            length = float(chord[sel].sum())
-            if length > best:
-                best, where = length, (k, int(sel[len(sel) // 2]))
-    loop = loops[where[0]]
-    i = where[1]
-    p = points[loop.nodes]
-    along = p[(i + 1) % len(p)] - p[i - 1]
-    return loop.uv[i], along
+def _start(geometry: ShellGeometry, index: int) -> tuple[np.ndarray, np.ndarray]:
+    """Where a face's lattice starts: the middle of the face's longest edge, rows along that
+    edge, so that the lattice lines up with it."""
+    curves = [geometry.curves[e] for e in geometry.face_edges[index]]
+    curve = max(curves, key=lambda c: c.length)
+    t = curve.uniform(2)[1:2]
+    return curve.uv(geometry.faces[index], t)[0], curve.tangents(t)[0]
 
 
-def _reach(lattice: Lattice, loops: list[Loop], points: np.ndarray) -> tuple[float, int]:
-    """Farthest distance from a boundary point to the lattice (inside nodes), and that point."""
+def _edge_samples(geometry: ShellGeometry, index: int, size: float) -> np.ndarray:
+    """Points along the face's edges, at most ``size`` apart."""
+    out = [
+        c.points(c.uniform(max(2, int(np.ceil(c.length / size)))))
+        for c in (geometry.curves[e] for e in geometry.face_edges[index])
+        if not c.degenerate
+    ]
+    return np.vstack(out)
+
+
+def _reach(lattice: Lattice, samples: np.ndarray) -> tuple[float, np.ndarray]:
+    """Farthest distance from a boundary sample to the lattice (inside nodes), and where."""
     inside = lattice.points[lattice.inside]
     if not len(inside):
-        return float("inf"), int(loops[0].nodes[0])
-    nodes = np.concatenate([loop.nodes for loop in loops])
-    dist, _ = cKDTree(inside).query(points[nodes])
+        return float("inf"), samples[0]
+    dist, _ = cKDTree(inside).query(samples)
     k = int(np.argmax(dist))
-    return float(dist[k]), int(nodes[k])
+    return float(dist[k]), samples[k]
 
 
-def _covering_lattice(
-    index: int, surface: FaceSurface, size: float, loops: list[Loop], points: np.ndarray
-) -> Lattice:
+def covering_lattice(geometry: ShellGeometry, index: int, size: float) -> Lattice:
     """The face's lattice, started on its longest edge, or from the middle of the face when
     that one does not reach the whole boundary (growth stops where steps cannot be solved:
     a fold, a degenerate parametrisation)."""
-    lattice = march(surface, size, *_start(loops, points))
-    gap, where = _reach(lattice, loops, points)
+    surface = geometry.surfaces[index]
+    samples = _edge_samples(geometry, index, size)
+    lattice = march(surface, size, *_start(geometry, index))
+    gap, where = _reach(lattice, samples)
     if gap <= 1.5 * size:
         return lattice
     middle = march(surface, size)
-    gap_middle, where_middle = _reach(middle, loops, points)
+    gap_middle, where_middle = _reach(middle, samples)
     if gap_middle <= 1.5 * size:
         return middle
     if gap_middle < gap:
         gap, where = gap_middle, where_middle
-    x, y, z = points[where]
+    x, y, z = where
     raise MeshError(
         f"face {index}: the lattice stops {gap:.3g} short of the boundary at "
         f"({x:.4g}, {y:.4g}, {z:.4g}); the surface folds or its parametrisation degenerates there"
     )
 
 
+def spacing_factors(geometry: ShellGeometry, lattices: list[Lattice]) -> np.ndarray:
+    """Per edge, the edge-point spacing (in units of s) that matches the faces' lattices.
+
+    A lattice meets a boundary at angle theta from its nearest lattice direction (they are
+    60 degrees apart) with rows s cos(theta) apart along it: s along a row, sqrt(3)/2 s
+    across the rows. The factor is the mean of cos(theta) over the edge and its faces.
+    """
+    trees = [cKDTree(lat.points[lat.inside]) for lat in lattices]
+    inside = [np.flatnonzero(lat.inside) for lat in lattices]
+    factors = np.ones(len(geometry.curves))
+    for e, curve in enumerate(geometry.curves):
+        if curve.degenerate or not geometry.edge_faces[e]:
+            continue
+        t = curve.uniform(8)[1:-1]
+        p, tangent = curve.points(t), curve.tangents(t)
+        cosines = []
+        for f in geometry.edge_faces[e]:
+            lat = lattices[f]
+            if not len(inside[f]):
+                continue
+            _, near = trees[f].query(p)
+            n = inside[f][near]
+            phi = np.arctan2(
+                np.einsum("ij,ij->i", tangent, lat.e2[n]), np.einsum("ij,ij->i", tangent, lat.e1[n])
+            )
+            theta = (phi + np.pi / 6) % (np.pi / 3) - np.pi / 6
+            cosines.append(np.cos(theta))
+        if cosines:
+            factors[e] = float(np.mean(np.concatenate(cosines)))
+    return factors
+
+
 def triangulate(geometry: ShellGeometry, size: float) -> Triangulation:
     """Every face marched and stitched to the shared edge points: one triangulation."""
-    divided = divide_edges(geometry, size)
+    lattices = [covering_lattice(geometry, f, size) for f in range(len(geometry.faces))]
+    divided = divide_edges(geometry, size, spacing_factors(geometry, lattices))
     m = len(divided.points)
     points = [divided.points]
     kind, face, uv = [divided.kind], [np.full(m, -1)], [np.full((m, 2), np.nan)]
     tris, tri_face, corner = [], [], []
     occ_node, occ_face, occ_edge, occ_uv = [], [], [], []
     count, occurrences = m, 0
-    for f, surface in enumerate(geometry.surfaces):
+    for f in range(len(geometry.surfaces)):
         loops = face_loops(geometry, f, divided)
-        lattice = _covering_lattice(f, surface, size, loops, divided.points)
+        lattice = lattices[f]
         part = stitch(f, lattice, loops, divided.points)
         k = len(part.kept)
         points.append(lattice.points[part.kept])

@@ -276,6 +276,14 @@ class ShellGeometry:
             self._edge_map.Add(e)
         self.vertices = ShapeMap()
         TopExp.MapShapes_s(shape, TopAbs_VERTEX, self.vertices)
+        #: the edges of each face, and the faces of each edge (indices)
+        self.face_edges: list[list[int]] = []
+        self.edge_faces: list[list[int]] = [[] for _ in self.edges]
+        for f, face in enumerate(self.faces):
+            own = sorted({self.edge_index(e) for e in edges_of(face)})
+            self.face_edges.append(own)
+            for e in own:
+                self.edge_faces[e].append(f)
 
     def edge_index(self, edge: TopoDS_Edge) -> int:
         """Index of ``edge`` (any orientation) in :attr:`edges`."""
