@@ -9,6 +9,7 @@ Edges stay OCCT curves: there are few edge points and they must lie exactly on t
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from typing import Any
 
@@ -163,6 +164,15 @@ class FaceSurface:
         p, su, sv = self.evaluate(inner)
         out = uv - inner
         return p + su * out[:, :1] + sv * out[:, 1:], su, sv
+
+    @functools.cached_property
+    def area(self) -> float:
+        """The surface's area, by the midpoint rule on a 96 x 96 parameter grid."""
+        low, high = self.bounds
+        cell = (high - low) / 96
+        i, j = np.meshgrid(np.arange(96) + 0.5, np.arange(96) + 0.5, indexing="ij")
+        _, su, sv = self.evaluate(low + np.stack([i.ravel(), j.ravel()], 1) * cell)
+        return float(np.linalg.norm(np.cross(su, sv), axis=1).sum() * cell[0] * cell[1])
 
     def line_length(self, axis: int, through: np.ndarray | None = None) -> float:
         """Length on the surface of a parameter line along ``axis`` (0: u-line, 1: v-line):

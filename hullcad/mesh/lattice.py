@@ -157,8 +157,9 @@ def march(
     ij, uv, frames = [np.zeros((1, 2), int)], [start[None]], [e1]
     seen = {int(_keys(ij[0])[0])}
     front_ij, front_uv, front_e1 = ij[0], uv[0], e1
-    extent = surface.line_length(0) + surface.line_length(1)
-    limit = int(4 * (extent / size) ** 2) + 64
+    # a lattice needs about area / (sqrt(3)/2 s^2) nodes, and a ring beyond the edges
+    perimeter = 2 * (surface.line_length(0) + surface.line_length(1))
+    limit = int(3 * surface.area / (SQRT3_2 * size * size) + 8 * perimeter / size) + 64
     total = 1
     while len(front_ij):
         p0, su, sv = surface.extended(front_uv)
@@ -202,7 +203,10 @@ def march(
         frames.append(node_e1)
         total += len(node_ij)
         if total > limit:
-            raise MeshError(f"face {surface.index}: marching does not end (degenerate metric?)")
+            raise MeshError(
+                f"face {surface.index}: the lattice needs more than {limit} nodes for an area "
+                f"of {surface.area:.4g}: the surface folds (or its parametrisation degenerates)"
+            )
         keep = box.inside(node_uv)
         front_ij, front_uv, front_e1 = node_ij[keep], node_uv[keep], node_e1[keep]
     ij_all, uv_all, e1_all = np.vstack(ij), np.vstack(uv), np.vstack(frames)
