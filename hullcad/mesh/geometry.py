@@ -156,6 +156,34 @@ class FaceSurface:
                 sv[sl] = (hv[:, :3] - hv[:, 3:] * p[sl]) / w
         return p, su, sv
 
+    def grid(self, u: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Points, d/du and d/dv (each (len(u) * len(v), 3), u slowest) on the tensor grid
+        of ``u`` and ``v``: two dense matrix products instead of a window per point."""
+        nu_poles = self._hom.shape[0] // self._nv
+        hom = self._hom.reshape(nu_poles, self._nv, 4)
+
+        def dense(basis: _Basis, x: np.ndarray, poles: int) -> tuple[np.ndarray, np.ndarray]:
+            first, values, slopes = basis.values(x)
+            cols = first[:, None] + np.arange(values.shape[1])
+            rows = np.repeat(np.arange(len(x))[:, None], values.shape[1], axis=1)
+            b, d = np.zeros((len(x), poles)), np.zeros((len(x), poles))
+            b[rows, cols], d[rows, cols] = values, slopes
+            return b, d
+
+        bu, du = dense(self.u, np.asarray(u, float), nu_poles)
+        bv, dv = dense(self.v, np.asarray(v, float), self._nv)
+        flat = hom.reshape(nu_poles, -1)
+        along_u = (bu @ flat).reshape(len(bu), self._nv, 4)
+        slope_u = (du @ flat).reshape(len(bu), self._nv, 4)
+
+        def across(b: np.ndarray, a: np.ndarray) -> np.ndarray:
+            return np.matmul(b[None], a).reshape(-1, 4)  # (i, j, k) with u slowest
+
+        h, hu, hv = across(bv, along_u), across(bv, slope_u), across(dv, along_u)
+        w = h[:, 3:]
+        p = h[:, :3] / w
+        return p, (hu[:, :3] - hu[:, 3:] * p) / w, (hv[:, :3] - hv[:, 3:] * p) / w
+
     def extended(self, uv: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """As :meth:`evaluate`, the surface continued beyond its box by its tangent planes
         (first-order, continuous), so steps may overshoot the boundary."""

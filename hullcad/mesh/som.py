@@ -61,6 +61,15 @@ class _Face:
     distance: csc_matrix
     ring_order: np.ndarray
     ring_starts: np.ndarray
+    waves: list[tuple[np.ndarray, csr_matrix]]
+
+    def kernel(self, matrix: csc_matrix | csr_matrix, radius: float) -> csc_matrix | csr_matrix:
+        """``matrix`` of lattice distances turned into neighbourhood weights at ``radius``."""
+        out = matrix.copy()
+        steps = out.data - 1.0
+        reach = max(1.0, np.ceil(2 * radius))
+        out.data = np.where(steps <= reach, np.exp(-(steps**2) / (2 * radius**2)), 0.0)
+        return out
 
 
 def _faces(tri: Triangulation, ring: np.ndarray) -> list[_Face]:
@@ -88,17 +97,22 @@ def _faces(tri: Triangulation, ring: np.ndarray) -> list[_Face]:
             reach = nxt
         order = np.argsort(ring[pts], kind="stable")
         starts = np.searchsorted(ring[pts][order], np.arange(ring[pts].max() + 2))
-        out.append(
-            _Face(
-                int(f),
-                pts,
-                tri.kind[pts] == INNER,
-                csc_matrix(dist)[:, order],
-                order,
-                starts,
-            )
-        )
+        by_ring = csc_matrix(dist)[:, order]
+        waves = []
+        for r in range(len(starts) - 1):
+            if starts[r] == starts[r + 1]:
+                continue
+            block = by_ring[:, starts[r] : starts[r + 1]].tocsr()
+            rows = np.flatnonzero(np.diff(block.indptr))
+            waves.append((rows, block[rows]))
+        out.append(_Face(int(f), pts, tri.kind[pts] == INNER, by_ring, order, starts, waves))
     return out
+
+
+def _wave_columns(starts: np.ndarray) -> tuple[list[int], list[int]]:
+    """Column ranges of the non-empty rings."""
+    keep = [r for r in range(len(starts) - 1) if starts[r] < starts[r + 1]]
+    return [int(starts[r]) for r in keep], [int(starts[r + 1]) for r in keep]
 
 
 def _rings(tri: Triangulation) -> np.ndarray:
@@ -138,10 +152,11 @@ class _Samples:
 
     def grid(self) -> tuple[np.ndarray, np.ndarray]:
         nu, nv = self.shape
-        i, j = np.meshgrid(np.arange(nu), np.arange(nv), indexing="ij")
         cell = (self.high - self.low) / np.array([nu, nv])
-        uv = self.low + (np.stack([i.ravel(), j.ravel()], 1) + self.rng.random(2)) * cell
-        p, su, sv = self.surface.evaluate(uv)
+        shift = self.rng.random(2)
+        u = self.low[0] + (np.arange(nu) + shift[0]) * cell[0]
+        v = self.low[1] + (np.arange(nv) + shift[1]) * cell[1]
+        p, su, sv = self.surface.grid(u, v)
         return p, np.linalg.norm(np.cross(su, sv), axis=1) * cell[0] * cell[1]
 
 
@@ -175,11 +190,7 @@ def relax(
             _, bmu = cKDTree(local).query(x)
             weight = np.bincount(bmu, w, minlength=len(local))
             pull = np.stack([np.bincount(bmu, w * x[:, k], len(local)) for k in range(3)], 1)
-            h = face.distance.copy()
-            steps = h.data - 1.0
-            h.data = np.where(
-                steps <= max(1.0, np.ceil(2 * radius)), np.exp(-(steps**2) / (2 * radius**2)), 0.0
-            )
+            h = face.kernel(face.distance, radius)
             order = face.ring_order
             w_sorted, pull_sorted = weight[order], pull[order]
             total = h @ w_sorted
@@ -188,14 +199,13 @@ def relax(
             edge_num[face.points[~face.movable]] += num_fixed[~face.movable]
             edge_den[face.points[~face.movable]] += total[~face.movable]
             moving = local.copy()
-            starts = face.ring_starts
-            for r in range(len(starts) - 1):
-                a, b = starts[r], starts[r + 1]
-                if a == b:
-                    continue
-                block = h[:, a:b]
-                wave = block @ pull_sorted[a:b] - (block @ w_sorted[a:b])[:, None] * moving
-                moving[face.movable] += rate * (wave / den[:, None])[face.movable]
+            step = np.where(face.movable, rate, 0.0) / den
+            for (rows, block), a, b in zip(
+                face.waves, *_wave_columns(face.ring_starts), strict=True
+            ):
+                hb = face.kernel(block, radius)
+                wave = hb @ pull_sorted[a:b] - (hb @ w_sorted[a:b])[:, None] * moving[rows]
+                moving[rows] += step[rows, None] * wave
             inner = face.points[face.movable]
             new_uv = surface.project(uv[inner], moving[face.movable], iterations=2)
             uv[inner] = new_uv
