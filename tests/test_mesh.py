@@ -40,8 +40,13 @@ def wigley():
 
 
 @pytest.fixture(scope="module")
-def type_a():
-    return convert(read_network(FIXTURES / "type_a.hcn")).shape
+def type_a_conversion():
+    return convert(read_network(FIXTURES / "type_a.hcn"))
+
+
+@pytest.fixture(scope="module")
+def type_a(type_a_conversion):
+    return type_a_conversion.shape
 
 
 @pytest.fixture(scope="module")
@@ -172,6 +177,11 @@ def test_vtu_and_obj_read_back(type_a_mesh, tmp_path: Path) -> None:
     )
 
 
+def test_a_build123d_shell_meshes_like_its_shape(type_a_conversion) -> None:
+    shell, shape = type_a_conversion.shell, type_a_conversion.shape
+    assert np.array_equal(hexagonal(shell, 0.5).nodes, hexagonal(shape, 0.5).nodes)
+
+
 def test_bad_sizes_are_refused(type_a) -> None:
     with pytest.raises(MeshError, match="positive"):
         hexagonal(type_a, 0.0)
@@ -214,6 +224,16 @@ def test_cli_json_keys_files_and_plot(type_a, tmp_path: Path) -> None:
     assert sum(len(b.data) for b in back.cells) == data["cells"]
     assert (tmp_path / "out" / "a.obj").stat().st_size > 0
     assert (tmp_path / "a.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_cli_meshes_a_network_without_som(tmp_path: Path) -> None:
+    result = _hexmesh(
+        FIXTURES / "type_a.hcn", "--size", "0.5", "-o", "a.vtu", "--json", cwd=tmp_path
+    )
+    assert result.returncode == 0, result.stderr
+    data = json.loads(result.stdout)
+    assert data["before"] is None and data["cells"] > 100
+    assert sum(len(b.data) for b in meshio.read(tmp_path / "a.vtu").cells) == data["cells"]
 
 
 @pytest.mark.parametrize(

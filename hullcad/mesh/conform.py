@@ -27,6 +27,8 @@ from hullcad.mesh.model import AT_VERTEX, INNER, ON_EDGE, Triangulation
 
 #: lattice nodes nearer the boundary than this (in units of s) are dropped before stitching
 CLEARANCE = 0.5
+#: boundary points must lie within this many s of the lattice to be placed in its chart
+REACH = 3.0
 #: rounds of dropping lattice nodes near a boundary segment that Delaunay did not make
 RECOVERY_ROUNDS = 4
 
@@ -238,7 +240,59 @@ def stitch(index: int, lattice: Lattice, loops: list[Loop], points: np.ndarray) 
         raise MeshError(f"face {index}: boundary segments missing after stitching")
     uv = np.vstack([loop.uv for loop in loops])
     nodes = np.concatenate([loop.nodes for loop in loops])
+    following = np.empty(len(boundary), int)
+    following[seg_a] = seg_b
+    triangles = _closed(index, triangles, base, following, points[nodes])
     return FaceTriangles(kept, nodes, uv, triangles)
+
+
+def _closed(
+    index: int, triangles: np.ndarray, base: int, following: np.ndarray, where: np.ndarray
+) -> np.ndarray:
+    """``triangles`` checked to cover the face once: no directed edge twice, and every edge
+    with one triangle a boundary segment. A chord between boundary points whose other side
+    is left empty (a sliver along the boundary the chart could not resolve) gets the fan of
+    triangles that fills it; anything else is an error located at the place."""
+    n = np.int64(triangles.max() + 2)
+
+    def directed(t: np.ndarray) -> np.ndarray:
+        return (t * n + np.roll(t, -1, axis=1)).ravel()
+
+    def fail(local: int) -> MeshError:
+        x, y, z = where[local - base] if local >= base else where[0]
+        return MeshError(
+            f"face {index}: the stitched triangles overlap near ({x:.4g}, {y:.4g}, {z:.4g}); "
+            "the surface folds or degenerates there"
+        )
+
+    for _ in range(3):
+        edges = directed(triangles)
+        unique, count = np.unique(edges, return_counts=True)
+        if (count > 1).any():
+            raise fail(int(unique[count > 1][0] // n))
+        twin = (edges % n) * n + edges // n
+        open_ = edges[~np.isin(twin, edges)]
+        a, b = open_ // n, open_ % n
+        segment = (a >= base) & (b >= base)
+        segment[segment] = following[a[segment] - base] == b[segment] - base
+        chords = np.flatnonzero(~segment)
+        if not len(chords):
+            return triangles
+        fans = []
+        for c in chords:
+            x, y = int(a[c]), int(b[c])  # the empty side is to the right of x -> y
+            if x < base or y < base:
+                raise fail(x)
+            path = [x - base]
+            while path[-1] != y - base and len(path) <= 8:
+                path.append(int(following[path[-1]]))
+            if path[-1] != y - base:
+                raise fail(x)
+            fans += [[x, p + base, q + base] for p, q in zip(path[1:-1], path[2:], strict=False)]
+        if not fans:
+            raise fail(int(a[chords[0]]))
+        triangles = np.vstack([triangles, np.array(fans, dtype=triangles.dtype)])
+    raise fail(int(triangles[0, 0]))
 
 
 def _delaunay(points: np.ndarray) -> np.ndarray:
@@ -281,20 +335,20 @@ def _reach(lattice: Lattice, samples: np.ndarray) -> tuple[float, np.ndarray]:
 
 def covering_lattice(geometry: ShellGeometry, index: int, size: float) -> Lattice:
     """The face's lattice, started on its longest edge, or from the middle of the face when
-    that one does not reach the whole boundary (growth stops where steps cannot be solved:
-    a fold, a degenerate parametrisation)."""
+    that reaches the boundary better (growth stops where steps cannot be solved: a fold, a
+    degenerate parametrisation). Boundary points farther than ``REACH`` s from the lattice
+    could not be placed in its chart: then the face cannot be meshed at this size."""
     surface = geometry.surfaces[index]
     samples = _edge_samples(geometry, index, size)
     lattice = march(surface, size, *_start(geometry, index))
     gap, where = _reach(lattice, samples)
-    if gap <= 1.5 * size:
+    if gap > 1.5 * size:
+        middle = march(surface, size)
+        gap_middle, where_middle = _reach(middle, samples)
+        if gap_middle < gap:
+            lattice, gap, where = middle, gap_middle, where_middle
+    if gap <= REACH * size:
         return lattice
-    middle = march(surface, size)
-    gap_middle, where_middle = _reach(middle, samples)
-    if gap_middle <= 1.5 * size:
-        return middle
-    if gap_middle < gap:
-        gap, where = gap_middle, where_middle
     x, y, z = where
     raise MeshError(
         f"face {index}: the lattice stops {gap:.3g} short of the boundary at "

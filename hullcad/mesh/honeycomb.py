@@ -122,8 +122,7 @@ def honeycomb(tri: Triangulation, geometry: ShellGeometry) -> HexMesh:
         cells[openings, 0] = point_node[a]
         cells[openings, 1] = midpoint(a, b_first)
         cells[openings, 2 : MAX_FAN + 2] = body[openings]
-        rows = openings
-        cells[rows, length[rows] + 2] = midpoint(a, c_last)
+        cells[openings, length[openings] + 2] = midpoint(a, c_last)
     reverse = np.array([s.reversed for s in geometry.surfaces])[face]
     sides = (cells >= 0).sum(axis=1)
     flat = cells.copy()

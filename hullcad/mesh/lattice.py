@@ -1,13 +1,16 @@
 """The paper's marching: a regular triangular lattice laid on one face in its parameter domain.
 
 From a start point the lattice grows by steps in the local tangent frame: along a row by
-(s, 0), from a row to the next by (s/2, sqrt(3) s/2), the frame's first axis along the row.
-Each step is mapped back to parameters through the first fundamental form (G^-1 J^T d), so
-the lattice's edges are close to ``s`` on the surface however the face is parametrised.
+(s, 0), to the next row by (s/2, sqrt(3) s/2), the frame's first axis along the row.
+Each step is mapped back to parameters through the first fundamental form (G^-1 J^T d)
+and then made exact by Newton (where the parametrisation varies within a step), so the
+lattice's edges are close to ``s`` on the surface however the face is parametrised. The
+growth goes front by front (every node of a front steps to its six neighbours at once),
+which covers faces of any shape, bent strips included.
 Node (i, j) has the flat coordinates ((i + j/2) s, (j sqrt(3)/2) s): the ideal lattice it
 approximates, which :mod:`hullcad.mesh.conform` uses as a chart of the face. Beyond the
-parameter box the surface is continued by its tangent plane at the boundary, so rows cover the
-face fully and end just outside it.
+parameter box the surface is continued by its tangent planes at the boundary, so the lattice
+covers the face fully and ends one node outside it.
 """
 
 from __future__ import annotations
