@@ -121,3 +121,23 @@ def random_spec(rng: np.random.Generator, max_size: int = 5) -> GridSpec:
     for _ in range(int(rng.integers(0, 3))):
         spec.diagonals.add((int(rng.integers(0, m)), int(rng.integers(0, n))))
     return spec
+
+
+def with_loop(network: Network, i: int, j: int) -> Network:
+    """The network with a small closed curve from grid point (i, j) into cell (i, j) and back:
+    the cell's face then passes that point twice (it touches itself)."""
+    at = np.array(sheet(i, j))
+    ring = [(i, j), (i + 0.3, j + 0.1), (i + 0.45, j + 0.3), (i + 0.25, j + 0.2), (i, j)]
+    curves, met = [], []
+    for c in network.polycurves:
+        hits = [k for k, p in enumerate(c.points) if np.allclose(p, at)]
+        if hits:
+            met.append(c.name)
+            xs = tuple(x + ("o",) if k in hits else x for k, x in enumerate(c.crossings))
+            c = Polycurve(c.name, c.points, c.knuckles, xs, c.chine)
+        curves.append(c)
+    ends = tuple(met)
+    loop = Polycurve(
+        "o", np.array([sheet(*p) for p in ring]), (False,) * 5, (ends, (), (), (), ends)
+    )
+    return Network((*curves, loop), units=network.units, tolerance=network.tolerance)

@@ -16,11 +16,10 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tests"))
 
-from recursive_reference import reference_recursive  # noqa: E402
+from recursive_reference import reference_recursive, regions_json  # noqa: E402
 
 from hullcad.atomic import write_text  # noqa: E402
 from hullcad.network import faces_of, read_network  # noqa: E402
-from hullcad.partition.model import Partition  # noqa: E402
 
 FIXTURES = (
     "type_a",
@@ -35,18 +34,6 @@ FIXTURES = (
 )
 SEEDS = (None, 1)
 MAX_COMBS = (2, 3)
-
-
-def regions_json(result: Partition) -> list[dict[str, list[int]]]:
-    """The regions in order: sorted faces, boundary loop and corners."""
-    return [
-        {
-            "faces": sorted(map(int, r.faces)),
-            "loop": list(map(int, r.loop)),
-            "corners": list(map(int, r.corners)),
-        }
-        for r in result.regions
-    ]
 
 
 def expected(names: tuple[str, ...], seeds: tuple, combs: tuple) -> dict[str, object]:

@@ -148,3 +148,15 @@ def reference_recursive(
         triangles=triangles,
         parameters={"max_combs": max_combs, "seed": seed},
     )
+
+
+def regions_json(result: Partition) -> list[dict[str, list[int]]]:
+    """What results are compared on: the regions in order, their sorted faces, loop, corners."""
+    return [
+        {
+            "faces": sorted(map(int, r.faces)),
+            "loop": list(map(int, r.loop)),
+            "corners": list(map(int, r.corners)),
+        }
+        for r in result.regions
+    ]
