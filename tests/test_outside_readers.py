@@ -76,7 +76,7 @@ def written(converted: dict[str, Converted | str], name: str) -> Converted:
     """The hull's files; the test is skipped, naming the error, when they could not be made."""
     files = converted[name]
     if isinstance(files, str):
-        pytest.skip(files)
+        pytest.fail(files)
     return files
 
 
