@@ -141,7 +141,7 @@ def _join(left: np.ndarray, right: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 @dataclass(frozen=True)
 class _Table:
-    """Rows of named integer columns, filtered and joined as whole arrays."""
+    """Rows of named integer columns (a crossing, a connector, a path), read as arrays."""
 
     cols: dict[str, np.ndarray]
 
@@ -150,13 +150,6 @@ class _Table:
             return self.cols[name]
         except KeyError:
             raise AttributeError(name) from None
-
-    def take(self, rows: np.ndarray, **rename: str) -> dict[str, np.ndarray]:
-        """Some rows, their columns renamed (old=new) where asked."""
-        return {rename.get(k, k): v[rows] for k, v in self.cols.items()}
-
-    def where(self, keep: np.ndarray) -> _Table:
-        return _Table({k: v[keep] for k, v in self.cols.items()})
 
 
 def _crossings(chains: Chains) -> _Table:
