@@ -121,11 +121,9 @@ class Loops:
             shape=(n, positions),
         )
 
-    def sums(self, prefix: np.ndarray, rows: slice = slice(None)) -> np.ndarray:
-        """What the loops (or a run of them) hold on their left, for prefix sums of a
-        potential."""
-        matrix = self.incidence if rows == slice(None) else self.incidence[rows]
-        return matrix @ prefix[: matrix.shape[1]]
+    def sums(self, prefix: np.ndarray) -> np.ndarray:
+        """What each loop holds on its left, for prefix sums of a potential."""
+        return self.incidence @ prefix[: self.incidence.shape[1]]
 
 
 def _join(left: np.ndarray, right: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
