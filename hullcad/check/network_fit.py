@@ -8,15 +8,18 @@ import numpy as np
 
 from hullcad.check.locate import locate
 from hullcad.network.faces import Faces
-from hullcad.surface.patch import Patch, project
+from hullcad.surface.patch import Patch
+from hullcad.surface.project import project
 
-#: points projected farther than this (model units) are looked for again, globally
-RECHECK = 1e-6
+#: points projected farther than this (mm) are looked for again, globally: a local
+#: projection finds a point of the surface, so the distance it gives is never too small
+RECHECK_MM = 0.02
 
 
 def network_distances(faces: Faces, patches: list[Patch]) -> tuple[np.ndarray, dict[str, float]]:
     """Distance of each network point to the nearest patch of the regions it borders, and
     per patch the largest distance of the points nearest to it (model units)."""
+    recheck = faces.graph.network.tolerances.from_mm(RECHECK_MM)
     region_patches: dict[int, list[int]] = defaultdict(list)
     for k, patch in enumerate(patches):
         for f in patch.region.faces:
@@ -39,14 +42,20 @@ def network_distances(faces: Faces, patches: list[Patch]) -> tuple[np.ndarray, d
     points = np.array(list(index), dtype=float).reshape(-1, 3)
     best = np.full(len(points), np.inf)
     owner = np.full(len(points), -1)
+    candidates: dict[int, list[int]] = defaultdict(list)
     for k, ids in per_patch_points.items():
         ids_arr = np.unique(ids)
-        _, _, dist = project(patches[k].surface, points[ids_arr])
-        for j in np.flatnonzero(dist > RECHECK):  # on a side, or a poor local start
-            dist[j] = min(dist[j], locate(patches[k].surface, points[ids_arr[j]])[0])
+        dist = project(patches[k].net, points[ids_arr]).distance
         better = dist < best[ids_arr]
         best[ids_arr[better]] = dist[better]
         owner[ids_arr[better]] = k
+        for i in ids_arr:
+            candidates[int(i)].append(k)
+    for i in np.flatnonzero(best > recheck):  # a poor local start, perhaps: look globally
+        for k in candidates[int(i)]:
+            dist = locate(patches[k].surface, points[i])[0]
+            if dist < best[i]:
+                best[i], owner[i] = dist, k
     per_patch: dict[str, float] = {p.name: 0.0 for p in patches}
     for d, k in zip(best, owner, strict=True):
         if k >= 0:

@@ -1,20 +1,26 @@
-"""Along every side two regions share: the gap between their surfaces and the angle between
-their normals, sampled on the designer's curve; chines and knuckle lines reported apart.
+"""Along every side two patches share: the gap between their surfaces and the angle between
+their normals, sampled on the shared curve; chines and knuckle lines reported apart.
+
+Every patch's normal points outward (its sides run counter-clockwise seen from outside), so
+the angle is measured between the two outward normals: a fold, where one patch turns back
+over the other, reads as up to 180 degrees, not as a small angle.
 """
 
 from __future__ import annotations
 
-from collections import defaultdict
 from dataclasses import dataclass
 
 import numpy as np
 
-from hullcad.check.locate import locate, normal
 from hullcad.network.faces import Faces
-from hullcad.surface.curves import SideCurves, sample
-from hullcad.surface.patch import Patch
+from hullcad.surface.continuity import Seam, boundary_uv, find_seams
+from hullcad.surface.curves import SideCurves
+from hullcad.surface.patch import Patch, curve_sharpness, seam_nodes
+from hullcad.surface.project import project
 
-SAMPLES_PER_EDGE = 5
+#: samples along a seam: this many, plus this many per network node inside it
+SAMPLES_PER_SEAM = 8
+SAMPLES_PER_NODE = 4
 
 
 @dataclass(frozen=True)
@@ -39,48 +45,40 @@ class SeamReport:
         return float(self.sharp_angles.min()) if len(self.sharp_angles) else None
 
 
-def is_sharp(faces: Faces, edge: int) -> bool:
-    """A chine, or a piece of a knuckle line: the curves crossing it break at both its ends."""
-    g = faces.graph
-    e = g.edges[edge]
-    if e.chine:
-        return True
-    return all(any(c != e.curve for c in g.knuckles[n]) for n in (e.start, e.end))
-
-
-def _nearest(patches: list[Patch], point: np.ndarray) -> tuple[float, np.ndarray]:
-    """Distance to the nearest of the patches and its unit normal there."""
-    best = (np.inf, np.zeros(3))
-    for patch in patches:
-        dist, u, v = locate(patch.surface, point)
-        if dist < best[0]:
-            best = (dist, normal(patch.surface, u, v))
-    return best
+def _samples(seam: Seam, nodes: int) -> np.ndarray:
+    """Curve parameters strictly inside the seam, at even steps."""
+    n = SAMPLES_PER_SEAM + SAMPLES_PER_NODE * nodes
+    return seam.lo + (np.arange(n) + 0.5) / n * (seam.hi - seam.lo)
 
 
 def seams(faces: Faces, patches: list[Patch], sides: SideCurves) -> SeamReport:
-    """Gap and normal angle at samples along every edge between two different regions,
-    sampled on the edge's side curve (which both neighbours hold exactly)."""
-    region_of_face: dict[int, int] = {}
-    by_region: dict[int, list[Patch]] = defaultdict(list)
-    ids = {id(p.region): k for k, p in enumerate(patches)}
-    for patch in patches:
-        key = ids[id(patch.region)]
-        by_region[key].append(patch)
-        for f in patch.region.faces:
-            region_of_face[f] = key
-    gaps, smooth, sharp = [0.0], [], []
-    df = faces.dart_face
-    for e in faces.graph.edges:
-        a, b = int(df[2 * e.id]), int(df[2 * e.id + 1])
-        if a < 0 or b < 0 or region_of_face[a] == region_of_face[b]:
-            continue
-        left, right = by_region[region_of_face[a]], by_region[region_of_face[b]]
-        pts = sample(sides.side(e.curve, e.first, e.last), SAMPLES_PER_EDGE + 2)[1:-1]
-        for p in pts:
-            da, na = _nearest(left, p)
-            db, nb = _nearest(right, p)
-            gaps.append(max(da, db))
-            angle = float(np.degrees(np.arccos(np.clip(abs(na @ nb), -1.0, 1.0))))
-            (sharp if is_sharp(faces, e.id) else smooth).append(angle)
-    return SeamReport(float(max(gaps)), np.array(smooth), np.array(sharp), len(gaps) - 1)
+    """Gap and outward-normal angle at samples along every seam. Points are taken on the
+    shared curve (the network's spline, or a spoke as the first patch holds it) and
+    projected onto both patches, starting from where they should be."""
+    keys = [p.keys for p in patches]
+    gaps, smooth, sharp_angles = [0.0], [], []
+    count = 0
+    for seam in find_seams(keys, curve_sharpness(faces, sides)):
+        t = _samples(seam, len(seam_nodes(seam, faces, sides)) - 2)
+        feet = {}
+        for patch, side in ((seam.a, seam.a_side), (seam.b, seam.b_side)):
+            feet[patch] = boundary_uv(side, seam.params(patch, keys, t))
+        if isinstance(seam.curve, tuple) and seam.curve[0] == "curve":
+            points = sides.numpy_spline(seam.curve[1])(t)
+        else:
+            points = patches[seam.a].net.evaluate(*feet[seam.a])
+        normals = []
+        worst = np.zeros(len(t))
+        for patch in (seam.a, seam.b):
+            net = patches[patch].net
+            proj = project(net, points, start=feet[patch])
+            worst = np.maximum(worst, proj.distance)
+            normals.append(net.normals(proj.u, proj.v))
+        cos = np.clip(np.einsum("ij,ij->i", normals[0], normals[1]), -1.0, 1.0)
+        angles = np.degrees(np.arccos(cos))
+        on_sharp = seam.sharp(t)
+        gaps.append(float(worst.max()))
+        smooth.extend(angles[~on_sharp].tolist())
+        sharp_angles.extend(angles[on_sharp].tolist())
+        count += len(t)
+    return SeamReport(float(max(gaps)), np.array(smooth), np.array(sharp_angles), count)

@@ -46,13 +46,15 @@ from OCP.TopExp import TopExp
 from OCP.TopoDS import TopoDS, TopoDS_Edge, TopoDS_Face, TopoDS_Iterator, TopoDS_Shape
 from scipy.spatial import cKDTree
 
-from hullcad.check.seams import is_sharp
 from hullcad.exchange import faces_of, read_shape, sew
 from hullcad.exchange.read import BREP_SUFFIXES
 from hullcad.network import Faces, Network, read_network
 from hullcad.network import faces_of as network_faces
+from hullcad.surface.bspline import to_net
+from hullcad.surface.continuity import is_sharp
 from hullcad.surface.curves import SideCurves
 from hullcad.surface.patch import snapped
+from hullcad.surface.project import project as project_points
 
 #: sewing tolerance (mm): faces closer than this along an edge are joined, nothing is healed
 SEW_MM = 1e-3
@@ -77,8 +79,9 @@ SAMPLE_STEP = 0.01
 MAX_EDGE_SAMPLES = 200
 #: grid of samples per face (each way) for choosing candidate faces near a network point
 FACE_GRID = 10
-#: a network point this close to a face is on it: no other face is tried
-LOCATED_MM = 1e-6
+#: a network point farther than this from every face by local projection is looked for
+#: again on its candidate faces globally (OCC)
+RECHECK_MM = 0.02
 #: samples per curve in a :class:`CurveIndex`
 CURVE_SAMPLES = 64
 #: a shell edge lies along a network edge when their unit tangents agree this well
@@ -510,23 +513,27 @@ class FaceLocator:
 def network_distances(faces: list[TopoDS_Face], points: np.ndarray) -> np.ndarray:
     """Distance (mm) of each point to the nearest face, located on the faces' surfaces.
 
-    Faces are tried nearest grid sample first; a face whose nearest sample is further than
-    its grid step beyond the best distance so far cannot be nearer, nor can any face once a
-    point is found on a face (within LOCATED_MM).
+    Every point is projected onto every face that could be nearest (its nearest grid sample
+    within the face's grid step of the best distance so far) by vectorised local steps from
+    that sample: each gives a point of the face, so the distance is never too small. Points
+    still farther than RECHECK_MM are then looked for on their candidate faces globally.
     """
     grids = [_face_grid(f) for f in faces]
-    near = np.array([cKDTree(g).query(points)[0] for g, _ in grids])
+    near = np.array([cKDTree(g).query(points)[0] for g, _ in grids]).reshape(len(faces), -1)
     steps = np.array([step for _, step in grids])
-    locators = [FaceLocator(_bspline(f)) for f in faces]
-    out = np.empty(len(points))
-    for i, p in enumerate(points):
-        best = np.inf
-        for k in np.argsort(near[:, i]):
-            if near[k, i] - steps[k] > best or best <= LOCATED_MM:
-                break
-            best = min(best, locators[k].distance(p))
-        out[i] = best
-    return out
+    surfaces = [_bspline(f) for f in faces]
+    best = np.full(len(points), np.inf)
+    for k in np.argsort(near.min(axis=1)):
+        todo = np.flatnonzero(near[k] - steps[k] <= best)
+        if len(todo):
+            dist = project_points(to_net(surfaces[k]), points[todo]).distance
+            best[todo] = np.minimum(best[todo], dist)
+    locators: dict[int, FaceLocator] = {}
+    for i in np.flatnonzero(best > RECHECK_MM):
+        for k in np.flatnonzero(near[:, i] - steps <= best[i]):
+            locator = locators.setdefault(int(k), FaceLocator(surfaces[k]))
+            best[i] = min(best[i], locator.distance(points[i]))
+    return best
 
 
 def _g1(

@@ -1,18 +1,99 @@
-"""B-spline surfaces between OCP and numpy: poles, flat knot vectors, evaluation matrices.
+"""B-spline surfaces as numpy arrays: vectorised evaluation, derivatives, knot insertion.
 
-Fitting is done in numpy (scipy's B-spline design matrices); OCP holds the result.
+Fitting, projection and the checks evaluate thousands of points at a time, so the basis
+functions and their derivatives are computed for whole arrays of parameters at once (the
+algorithms A2.1 and A2.3 of Piegl and Tiller's NURBS Book); OCP holds only the result.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from math import factorial
 
 import numpy as np
 from OCP.collections import Array1_double, Array1_int, Array2_gp_Pnt
 from OCP.Geom import Geom_BSplineSurface
 from OCP.gp import gp_Pnt
-from scipy.interpolate import BSpline
 from scipy.sparse import csr_matrix
+
+
+def find_spans(knots: np.ndarray, degree: int, x: np.ndarray) -> np.ndarray:
+    """The knot span index of each parameter (clamped knots; the last span holds the end)."""
+    n = len(knots) - degree - 1
+    spans = np.searchsorted(knots, x, side="right") - 1
+    return np.clip(spans, degree, n - 1)
+
+
+def basis_ders(
+    knots: np.ndarray, degree: int, x: np.ndarray, nder: int = 0
+) -> tuple[np.ndarray, np.ndarray]:
+    """Spans (m,) and the non-zero basis functions and derivatives (m, nder + 1, degree + 1)
+    at parameters ``x`` (clamped into the domain)."""
+    p = degree
+    x = np.clip(np.asarray(x, float), knots[p], knots[-p - 1])
+    m = len(x)
+    span = find_spans(knots, p, x)
+    ndu = np.zeros((m, p + 1, p + 1))
+    ndu[:, 0, 0] = 1.0
+    left = np.zeros((m, p + 1))
+    right = np.zeros((m, p + 1))
+    for j in range(1, p + 1):
+        left[:, j] = x - knots[span + 1 - j]
+        right[:, j] = knots[span + j] - x
+        saved = np.zeros(m)
+        for r in range(j):
+            ndu[:, j, r] = right[:, r + 1] + left[:, j - r]
+            temp = ndu[:, r, j - 1] / ndu[:, j, r]
+            ndu[:, r, j] = saved + right[:, r + 1] * temp
+            saved = left[:, j - r] * temp
+        ndu[:, j, j] = saved
+    ders = np.zeros((m, nder + 1, p + 1))
+    ders[:, 0, :] = ndu[:, :, p]
+    for r in range(p + 1):
+        a = np.zeros((2, m, p + 1))
+        a[0, :, 0] = 1.0
+        s1, s2 = 0, 1
+        for k in range(1, min(nder, p) + 1):
+            d = np.zeros(m)
+            rk, pk = r - k, p - k
+            if r >= k:
+                a[s2, :, 0] = a[s1, :, 0] / ndu[:, pk + 1, rk]
+                d = a[s2, :, 0] * ndu[:, rk, pk]
+            j1 = 1 if rk >= -1 else -rk
+            j2 = k - 1 if r - 1 <= pk else p - r
+            for j in range(j1, j2 + 1):
+                a[s2, :, j] = (a[s1, :, j] - a[s1, :, j - 1]) / ndu[:, pk + 1, rk + j]
+                d = d + a[s2, :, j] * ndu[:, rk + j, pk]
+            if r <= pk:
+                a[s2, :, k] = -a[s1, :, k - 1] / ndu[:, pk + 1, r]
+                d = d + a[s2, :, k] * ndu[:, r, pk]
+            ders[:, k, r] = d
+            s1, s2 = s2, s1
+    for k in range(1, nder + 1):
+        ders[:, k, :] *= factorial(p) / factorial(p - k) if k <= p else 0.0
+    return span, ders
+
+
+def greville(knots: np.ndarray, degree: int) -> np.ndarray:
+    """The Greville abscissae: where each basis function peaks, roughly (linear precision)."""
+    n = len(knots) - degree - 1
+    return np.array([knots[i + 1 : i + degree + 1].mean() for i in range(n)])
+
+
+def insert_knot(
+    knots: np.ndarray, degree: int, poles: np.ndarray, t: float, axis: int = 0
+) -> tuple[np.ndarray, np.ndarray]:
+    """Knots and poles with ``t`` inserted once (Boehm), along ``axis`` of the pole array."""
+    p = degree
+    k = int(find_spans(knots, p, np.array([t]))[0])
+    moved = np.moveaxis(poles, axis, 0)
+    new = np.empty((moved.shape[0] + 1, *moved.shape[1:]))
+    new[: k - p + 1] = moved[: k - p + 1]
+    new[k + 1 :] = moved[k:]
+    for i in range(k - p + 1, k + 1):
+        alpha = (t - knots[i]) / (knots[i + p] - knots[i])
+        new[i] = alpha * moved[i] + (1.0 - alpha) * moved[i - 1]
+    return np.insert(knots, k + 1, t), np.moveaxis(new, 0, axis)
 
 
 @dataclass(frozen=True, eq=False)
@@ -25,29 +106,69 @@ class SurfaceNet:
     udegree: int
     vdegree: int
 
-    def basis(self, u: np.ndarray, v: np.ndarray) -> csr_matrix:
-        """Sparse matrix B with S(u_k, v_k) = B[k] @ poles.reshape(-1, 3)."""
-        bu = _design(u, self.uknots, self.udegree)
-        bv = _design(v, self.vknots, self.vdegree)
-        nv = self.poles.shape[1]
-        # row-wise Kronecker product; every row of a design matrix has degree + 1 entries
-        n, a, b = len(bu.indptr) - 1, self.udegree + 1, self.vdegree + 1
-        iu, du = bu.indices.reshape(n, a), bu.data.reshape(n, a)
-        iv, dv = bv.indices.reshape(n, b), bv.data.reshape(n, b)
-        cols = (iu[:, :, None] * nv + iv[:, None, :]).reshape(n, -1)
-        vals = (du[:, :, None] * dv[:, None, :]).reshape(n, -1)
-        rows = np.repeat(np.arange(n), a * b)
-        return csr_matrix((vals.ravel(), (rows, cols.ravel())), shape=(n, self.poles.shape[0] * nv))
+    @property
+    def bounds(self) -> tuple[float, float, float, float]:
+        p, q = self.udegree, self.vdegree
+        return (
+            float(self.uknots[p]),
+            float(self.uknots[-p - 1]),
+            float(self.vknots[q]),
+            float(self.vknots[-q - 1]),
+        )
+
+    def _bases(self, u: np.ndarray, v: np.ndarray, nder: int) -> tuple[np.ndarray, ...]:
+        su, bu = basis_ders(self.uknots, self.udegree, np.atleast_1d(u), nder)
+        sv, bv = basis_ders(self.vknots, self.vdegree, np.atleast_1d(v), nder)
+        return su, bu, sv, bv
+
+    def derivatives(self, u: np.ndarray, v: np.ndarray, nder: int = 1) -> np.ndarray:
+        """``d[k, l]`` (m, 3): the k-th u and l-th v derivative at each (u, v), k + l <= nder."""
+        su, bu, sv, bv = self._bases(u, v, nder)
+        p, q = self.udegree, self.vdegree
+        iu = (su - p)[:, None] + np.arange(p + 1)[None, :]
+        iv = (sv - q)[:, None] + np.arange(q + 1)[None, :]
+        near = self.poles[iu[:, :, None], iv[:, None, :]]  # (m, p+1, q+1, 3)
+        out = np.zeros((nder + 1, nder + 1, len(su), 3))
+        for k in range(nder + 1):
+            for ll in range(nder + 1 - k):
+                out[k, ll] = np.einsum("ma,mb,mabc->mc", bu[:, k], bv[:, ll], near)
+        return out
 
     def evaluate(self, u: np.ndarray, v: np.ndarray) -> np.ndarray:
-        return self.basis(u, v) @ self.poles.reshape(-1, 3)
+        """Points (m, 3) at parameters (u, v)."""
+        return self.derivatives(u, v, 0)[0, 0]
 
+    def normals(self, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """Unit normals S_u x S_v (m, 3); zero where the surface is degenerate."""
+        d = self.derivatives(u, v, 1)
+        n = np.cross(d[1, 0], d[0, 1])
+        size = np.linalg.norm(n, axis=1, keepdims=True)
+        return np.divide(n, size, out=np.zeros_like(n), where=size > 0)
 
-def _design(x: np.ndarray, knots: np.ndarray, degree: int) -> csr_matrix:
-    """B-spline basis values at ``x`` (clamped into the domain), one row per value."""
-    low, high = knots[degree], knots[-degree - 1]
-    x = np.clip(np.asarray(x, float), low, high)
-    return csr_matrix(BSpline.design_matrix(x, knots, degree, extrapolate=False))
+    def basis(self, u: np.ndarray, v: np.ndarray, du: int = 0, dv: int = 0) -> csr_matrix:
+        """Sparse B with d^(du+dv) S / du^du dv^dv (u_k, v_k) = B[k] @ poles.reshape(-1, 3)."""
+        su, bu, sv, bv = self._bases(u, v, max(du, dv))
+        p, q = self.udegree, self.vdegree
+        nv = self.poles.shape[1]
+        n = len(su)
+        iu = (su - p)[:, None] + np.arange(p + 1)[None, :]
+        iv = (sv - q)[:, None] + np.arange(q + 1)[None, :]
+        cols = (iu[:, :, None] * nv + iv[:, None, :]).reshape(n, -1)
+        vals = (bu[:, du, :, None] * bv[:, dv, None, :]).reshape(n, -1)
+        rows = np.repeat(np.arange(n), (p + 1) * (q + 1))
+        shape = (n, self.poles.shape[0] * nv)
+        return csr_matrix((vals.ravel(), (rows, cols.ravel())), shape=shape)
+
+    def with_poles(self, poles: np.ndarray) -> SurfaceNet:
+        return SurfaceNet(poles, self.uknots, self.vknots, self.udegree, self.vdegree)
+
+    def insert(self, direction: str, t: float) -> SurfaceNet:
+        """The same surface with knot ``t`` inserted once in ``direction`` ("u" or "v")."""
+        if direction == "u":
+            knots, poles = insert_knot(self.uknots, self.udegree, self.poles, t, axis=0)
+            return SurfaceNet(poles, knots, self.vknots, self.udegree, self.vdegree)
+        knots, poles = insert_knot(self.vknots, self.vdegree, self.poles, t, axis=1)
+        return SurfaceNet(poles, self.uknots, knots, self.udegree, self.vdegree)
 
 
 def to_net(surface: Geom_BSplineSurface) -> SurfaceNet:

@@ -15,7 +15,7 @@ import numpy as np
 from OCP.collections import Array1_double, Array1_gp_Pnt, Array1_int
 from OCP.Geom import Geom_BSplineCurve
 from OCP.gp import gp_Pnt
-from scipy.interpolate import make_interp_spline
+from scipy.interpolate import BSpline, make_interp_spline
 
 from hullcad.network.model import Network
 
@@ -129,6 +129,7 @@ class SideCurves:
         self.degree = degree
         self._splines: dict[int, CurveSpline] = {}
         self._sides: dict[tuple[int, int, int], Geom_BSplineCurve] = {}
+        self._numpy: dict[int, BSpline] = {}
 
     def spline(self, curve: int) -> CurveSpline:
         """The (cached) spline of polycurve ``curve``."""
@@ -138,6 +139,15 @@ class SideCurves:
             cs = polycurve_spline(pc.points, pc.knuckles, self.degree)
             self._splines[curve] = cs
         return cs
+
+    def numpy_spline(self, curve: int) -> BSpline:
+        """The (cached) spline of polycurve ``curve`` for vectorised evaluation."""
+        bs = self._numpy.get(curve)
+        if bs is None:
+            poles, knots, mults, degree = to_numpy(self.spline(curve).spline)
+            bs = BSpline(np.repeat(knots, mults), poles, degree, extrapolate=False)
+            self._numpy[curve] = bs
+        return bs
 
     def side(self, curve: int, first: int, last: int) -> Geom_BSplineCurve:
         """The (cached) piece of ``curve`` from point ``first`` to ``last``; do not modify it."""

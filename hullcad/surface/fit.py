@@ -1,10 +1,11 @@
-"""Fit a patch's interior to the designer's curves, its boundary poles held fixed.
+"""Fit a patch's interior poles to the designer's points, its boundary poles held fixed.
 
-Least squares on the interior poles: (1) the points of the curves a merge removed from the
-layout are matched; (2) along the sides, the surface's cross-boundary derivative is held in
-the tangent plane the network gives there (side curve x crossing curve), the same plane for
-both neighbours of a smooth side, which is what makes the shell G1; (3) a fairness term
-keeps the control net's second differences close to the Coons patch's. Boundary poles
+Least squares on the interior poles: the points of the curves a merge removed from the
+layout are matched at their parameters, and the surface's thin-plate energy keeps it fair
+where there are no points. Tangent-plane
+conditions along the sides (``n . dS/dcross = 0`` at given parameters, linear in the poles)
+are hard equality constraints, solved with the KKT system: the shared tangent plane along a
+smooth side holds up to rounding at every condition, whatever the points want. Boundary poles
 never move: the four sides stay exactly the side curves.
 """
 
@@ -13,38 +14,77 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.sparse import block_diag, csr_matrix, diags, hstack, identity, kron, vstack
-from scipy.sparse.linalg import splu
+from numpy.polynomial.legendre import leggauss
+from scipy.linalg import cho_factor, cho_solve, cho_solve_banded, cholesky_banded
+from scipy.sparse import csr_matrix, diags, kron
 
-from hullcad.surface.bspline import SurfaceNet
+from hullcad.surface.bspline import SurfaceNet, basis_ders
 
-#: weight of a tangent-plane condition relative to matching one point
-TANGENT_WEIGHT = 30.0
+#: weight of the fairness energy against matching the points, relative (by trace)
+FAIRNESS = 1e-4
+#: the KKT system's regularisation of the constraints, relative to the energy's scale
+KKT_EPS = 1e-12
 
 
 @dataclass(frozen=True)
-class TangentRows:
-    """Tangent-plane conditions: parameters on the boundary, inward step, plane normals."""
+class Planes:
+    """Tangent-plane conditions: at (u, v) on a side, the derivative across it ("u" or "v")
+    must be normal to ``normals``; ``scale`` is that derivative's typical length."""
 
     u: np.ndarray
     v: np.ndarray
-    du: np.ndarray
-    dv: np.ndarray
+    across: np.ndarray
     normals: np.ndarray
+    scale: np.ndarray
 
     def __len__(self) -> int:
         return len(self.u)
 
 
-def second_differences(nu: int, nv: int) -> csr_matrix:
-    """Second differences of an (nu, nv) control net along u and along v, stacked."""
+def lengths(net: SurfaceNet) -> tuple[float, float]:
+    """Mean length of the patch's u and v iso-curves (model units), from its four sides."""
+    s = np.linspace(0.0, 1.0, 33)
+    u0, u1, v0, v1 = net.bounds
+    us, vs = u0 + s * (u1 - u0), v0 + s * (v1 - v0)
 
-    def d2(n: int) -> csr_matrix:
-        if n < 3:
-            return csr_matrix((0, n))
-        return csr_matrix(diags([1.0, -2.0, 1.0], [0, 1, 2], shape=(n - 2, n)))
+    def length(u: np.ndarray, v: np.ndarray) -> float:
+        return float(np.linalg.norm(np.diff(net.evaluate(u, v), axis=0), axis=1).sum())
 
-    return csr_matrix(vstack([kron(d2(nu), identity(nv)), kron(identity(nu), d2(nv))]))
+    lu = 0.5 * (length(us, np.full_like(us, v0)) + length(us, np.full_like(us, v1)))
+    lv = 0.5 * (length(np.full_like(vs, u0), vs) + length(np.full_like(vs, u1), vs))
+    return max(lu, 1e-12), max(lv, 1e-12)
+
+
+def gram(knots: np.ndarray, degree: int, d: int) -> csr_matrix:
+    """G[i, k] = integral of N_i^(d) N_k^(d) over the domain (exact Gauss quadrature)."""
+    x, w = leggauss(degree + 1)
+    spans = np.unique(knots)
+    a, b = spans[:-1], spans[1:]
+    pts = ((a[:, None] + b[:, None]) / 2 + (b - a)[:, None] / 2 * x[None, :]).ravel()
+    wts = ((b - a)[:, None] / 2 * w[None, :]).ravel()
+    span, ders = basis_ders(knots, degree, pts, d)
+    n = len(knots) - degree - 1
+    rows = np.repeat(np.arange(len(pts)), degree + 1)
+    cols = ((span - degree)[:, None] + np.arange(degree + 1)[None, :]).ravel()
+    design = csr_matrix((ders[:, d, :].ravel(), (rows, cols)), shape=(len(pts), n))
+    return csr_matrix(design.T @ diags(wts) @ design)
+
+
+def thin_plate(net: SurfaceNet) -> csr_matrix:
+    """K with poles . K poles the thin-plate energy of the surface, its parameters scaled to
+    lengths along the sides (so a long, narrow patch bends as easily both ways): Kronecker
+    products of the one-dimensional Gram matrices of the basis and its derivatives."""
+    lu, lv = lengths(net)
+    u0, u1, v0, v1 = net.bounds
+    su, sv = lu / (u1 - u0), lv / (v1 - v0)
+    gu = [gram(net.uknots, net.udegree, d) for d in range(3)]
+    gv = [gram(net.vknots, net.vdegree, d) for d in range(3)]
+    energy = (
+        kron(gu[2], gv[0]) / su**4
+        + 2.0 * kron(gu[1], gv[1]) / (su * sv) ** 2
+        + kron(gu[0], gv[2]) / sv**4
+    )
+    return csr_matrix(energy * (su * sv))
 
 
 def fit_interior(
@@ -52,43 +92,93 @@ def fit_interior(
     points: np.ndarray,
     u: np.ndarray,
     v: np.ndarray,
-    fairness: float,
-    tangents: TangentRows | None = None,
+    planes: Planes | None = None,
+    fairness: float = FAIRNESS,
 ) -> SurfaceNet:
-    """Move the interior poles to pass near ``points`` at (u, v) and meet ``tangents``."""
+    """Interior poles near ``points`` at (u, v), fair, and meeting ``planes`` exactly."""
     nu, nv, _ = net.poles.shape
-    has_tangents = tangents is not None and len(tangents) > 0
-    if nu < 3 or nv < 3 or (not len(points) and not has_tangents):
+    if nu < 3 or nv < 3:
         return net
-    flat = net.poles.reshape(-1, 3)
     inner = np.zeros((nu, nv), dtype=bool)
     inner[1:-1, 1:-1] = True
     inner = inner.ravel()
+    flat = net.poles.reshape(-1, 3)
     fixed = flat[~inner]
-    m = int(inner.sum())
-    blocks, rhs = [], []
+    energy = thin_plate(net)
+    k = csr_matrix(energy[inner][:, inner])
+    rhs = -(energy[inner][:, ~inner] @ fixed)
     if len(points):
         b = net.basis(u, v)
-        blocks.append(block_diag([b[:, inner]] * 3))
-        rhs.append((points - b[:, ~inner] @ fixed).T.ravel())
-    d = second_differences(nu, nv)
-    scale = np.sqrt(fairness * max(len(points), 1) / max(m, 1))
-    blocks.append(scale * block_diag([d[:, inner]] * 3))
-    rhs.append(scale * (d @ flat - d[:, ~inner] @ fixed).T.ravel())
-    if has_tangents:
-        assert tangents is not None
-        step = net.basis(tangents.u + tangents.du, tangents.v + tangents.dv) - net.basis(
-            tangents.u, tangents.v
-        )
-        n = tangents.normals
-        # scale each row by its step so it reads as a derivative, then weight it
-        size = np.linalg.norm(step @ flat, axis=1)
-        w = TANGENT_WEIGHT * np.sqrt(max(len(points), 1) / len(tangents)) / np.maximum(size, 1e-30)
-        blocks.append(hstack([diags(w * n[:, k]) @ step[:, inner] for k in range(3)]))
-        rhs.append(-w * np.einsum("ij,ij->i", step[:, ~inner] @ fixed, n))
-    a = csr_matrix(vstack(blocks))
-    y = np.concatenate(rhs)
-    solved = splu((a.T @ a).tocsc()).solve(a.T @ y)
+        bi, bf = b[:, inner], b[:, ~inner]
+        kb = csr_matrix(bi.T @ bi)
+        weight = fairness * kb.diagonal().sum() / max(k.diagonal().sum(), 1e-300)
+        k = kb + weight * k
+        rhs = bi.T @ (points - bf @ fixed) + weight * rhs
+    solver = BandedCholesky(csr_matrix(k), (nu - 2, nv - 2))
+    if planes is None or not len(planes):
+        solved = solver.solve(np.asarray(rhs))
+    else:
+        solved = _constrained(net, solver, np.asarray(rhs), planes, inner, fixed)
     out = flat.copy()
-    out[inner] = solved.reshape(3, m).T
-    return SurfaceNet(out.reshape(nu, nv, 3), net.uknots, net.vknots, net.udegree, net.vdegree)
+    out[inner] = solved
+    return net.with_poles(out.reshape(nu, nv, 3))
+
+
+class BandedCholesky:
+    """Cholesky factor of a symmetric positive definite matrix on a grid of unknowns, in
+    band form, the grid numbered along its shorter side first (the narrowest band): for
+    these tensor-product systems far faster than a general sparse LU."""
+
+    def __init__(self, k: csr_matrix, grid: tuple[int, int]) -> None:
+        ni, nj = grid
+        natural = np.arange(ni * nj)
+        transposed = natural.reshape(ni, nj).T.ravel()  # position -> unknown
+        order = transposed if ni < nj else natural
+        self.order = order
+        where = np.empty_like(order)
+        where[order] = np.arange(len(order))
+        coo = k.tocoo()
+        r, c = where[coo.row], where[coo.col]
+        upper = r <= c
+        band = int((c - r)[upper].max(initial=0))
+        ab = np.zeros((band + 1, k.shape[0]))
+        np.add.at(ab, (band + r[upper] - c[upper], c[upper]), coo.data[upper])
+        self.factor = cholesky_banded(ab)
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        out = np.empty_like(rhs, dtype=float)
+        out[self.order] = cho_solve_banded((self.factor, False), rhs[self.order])
+        return out
+
+
+def _constrained(
+    net: SurfaceNet,
+    solver: BandedCholesky,
+    rhs: np.ndarray,
+    planes: Planes,
+    inner: np.ndarray,
+    fixed: np.ndarray,
+) -> np.ndarray:
+    """The three coordinates' poles with the tangent-plane equalities, by the Schur
+    complement of the KKT system: one factorisation of the normal matrix serves all three
+    coordinates and every condition (the complement is regularised a little, so that
+    redundant conditions at a corner do not make it singular)."""
+    cross_u = planes.across == "u"
+    du = net.basis(planes.u, planes.v, 1, 0)
+    dv = net.basis(planes.u, planes.v, 0, 1)
+    d = csr_matrix(diags(cross_u.astype(float)) @ du + diags((~cross_u).astype(float)) @ dv)
+    w = 1.0 / np.maximum(planes.scale, 1e-300)
+    n = planes.normals * w[:, None]
+    di, df = d[:, inner], d[:, ~inner]
+    target = -np.einsum("ij,ij->i", df @ fixed, n)
+    blocks = [csr_matrix(diags(n[:, a]) @ di) for a in range(3)]  # c x m each
+    # only the poles the conditions touch matter for the complement
+    touched = np.unique(np.concatenate([b.indices for b in blocks]))
+    free = solver.solve(np.asarray(rhs))  # (m, 3): the fit without conditions
+    ys = [solver.solve(np.asarray(b.T.toarray())) for b in blocks]  # m x c each
+    schur = sum(b[:, touched] @ y[touched] for b, y in zip(blocks, ys, strict=True))
+    residual = sum(b @ free[:, a] for a, b in enumerate(blocks)) - target
+    schur = 0.5 * (schur + schur.T)
+    schur[np.diag_indices_from(schur)] += KKT_EPS * float(np.abs(np.diag(schur)).max(initial=1.0))
+    lam = cho_solve(cho_factor(schur), residual)
+    return free - np.column_stack([y @ lam for y in ys])

@@ -1,41 +1,60 @@
 """One untrimmed B-spline surface per four-sided region, its sides the designer's curves.
 
-A patch starts as the Coons patch of its four side curves (``GeomFill_BSplineCurves``,
-Coons style), whose boundary iso-curves are exactly those curves, made compatible by degree
-elevation and knot insertion. Its knots are refined and its interior poles fitted to the
-curves inside the region (:mod:`fit`), the boundary poles held, until every interior point
-lies within the tolerance.
+A patch starts as the Coons patch of its four side curves (:mod:`coons`), whose boundary
+iso-curves are exactly those curves. Its interior poles are fitted to the curves inside the
+region (:mod:`fit`), knots added where a point is missed, boundary poles held. Then, along
+every smooth side two patches share, one normal field is set from both first fits
+(:mod:`continuity`) and both are refitted with it as hard tangent-plane conditions, knots
+added along the side where a patch still turns away from the field: the shell is G1 there.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable, Hashable
 from dataclasses import dataclass, replace
 
 import numpy as np
-from OCP.Geom import Geom_BSplineCurve, Geom_BSplineSurface
-from OCP.GeomFill import GeomFill_BSplineCurves, GeomFill_CoonsStyle
-from OCP.gp import gp_Pnt, gp_Pnt2d
-from OCP.ShapeAnalysis import ShapeAnalysis_Surface
-from scipy.spatial import cKDTree
+from OCP.Geom import Geom_BSplineSurface
 
 from hullcad.network.faces import Faces
 from hullcad.network.graph import CurveGraph
 from hullcad.network.model import Network
 from hullcad.partition.model import Partition, Region, TriangleMode
-from hullcad.surface.bspline import from_net, to_net
+from hullcad.surface.bspline import SurfaceNet, from_net, greville
+from hullcad.surface.continuity import (
+    ACROSS,
+    Field,
+    Seam,
+    SideKey,
+    boundary_uv,
+    find_seams,
+    is_sharp,
+    key_range,
+    normal_field,
+    singular_ends,
+)
+from hullcad.surface.coons import coons
 from hullcad.surface.curves import SideCurves
-from hullcad.surface.fit import TangentRows, fit_interior
+from hullcad.surface.fit import Planes, fit_interior
+from hullcad.surface.project import project
 from hullcad.surface.split import Quad, make_four, split_around_point
 
 SideRef = tuple[int, int, int]  # polycurve, first point, last point
-#: tangent-plane conditions between two nodes of a side
-PLANE_SAMPLES = 8
-#: curves crossing at less than about 6 degrees do not define a tangent plane
-MIN_CROSSING_SINE = 0.1
-#: samples per direction seeding the projection of points onto a patch
-GRID = 40
-#: knot spans a patch gets at least in each direction, so that its sides can meet their planes
+#: knot spans a patch gets at least in each direction
 MIN_SPANS = 4
+#: fit rounds: refit, reproject, add knots where points (or the field) are missed
+ROUNDS = 14
+#: a patch may turn its normal this far (degrees) from a seam's field: two patches, twice
+FIELD_DEG = 0.2
+#: samples of an interior curve's spline between two of its points, fitted like points
+CURVE_SAMPLES = 3
+#: the G1 angle the shell must keep across smooth seams (degrees)
+G1_DEG = 0.5
+#: near a node where the network has no tangent plane, the part of the adjacent edge
+#: (this fraction of it) within which the two patches turn to each other
+SINGULAR_REACH = 0.02
+#: samples per knot span measuring how a patch follows a seam's field
+FIELD_SAMPLES = 6
 
 
 @dataclass(frozen=True, eq=False)
@@ -48,6 +67,10 @@ class Patch:
     sides: tuple[SideRef, ...]
     interior: np.ndarray
     deviation: float
+    net: SurfaceNet
+    keys: tuple[SideKey, ...]
+    #: largest angle (degrees) between the patch's normal and its seams' fields
+    field_deg: float = 0.0
 
 
 def side_ref(graph: CurveGraph, chain: tuple[int, ...]) -> SideRef:
@@ -56,12 +79,6 @@ def side_ref(graph: CurveGraph, chain: tuple[int, ...]) -> SideRef:
     first = a.last if chain[0] & 1 else a.first
     last = b.first if chain[-1] & 1 else b.last
     return a.curve, first, last
-
-
-def coons(curves: list[Geom_BSplineCurve]) -> Geom_BSplineSurface:
-    """The Coons patch of four B-spline curves that meet end to end."""
-    fill = GeomFill_BSplineCurves(*curves, GeomFill_CoonsStyle)
-    return fill.Surface()
 
 
 def interior_points(faces: Faces, region: Region) -> np.ndarray:
@@ -82,192 +99,19 @@ def interior_points(faces: Faces, region: Region) -> np.ndarray:
     return np.unique(np.concatenate(pts), axis=0)
 
 
-def project(surface: Geom_BSplineSurface, points: np.ndarray) -> tuple[np.ndarray, ...]:
-    """Parameters (u, v) of each point's nearest point on the surface, and the distances.
-
-    Seeded from the nearest of a grid of surface samples, then refined locally
-    (``ShapeAnalysis_Surface.NextValueOfUV``): a global projection per point is far slower
-    on surfaces with many poles."""
-    if not len(points):
-        return np.zeros(0), np.zeros(0), np.zeros(0)
-    u0, u1, v0, v1 = surface.Bounds()
-    gu, gv = np.meshgrid(np.linspace(u0, u1, GRID), np.linspace(v0, v1, GRID), indexing="ij")
-    net = to_net(surface)
-    samples = net.evaluate(gu.ravel(), gv.ravel())
-    _, nearest = cKDTree(samples).query(points)
-    analysis = ShapeAnalysis_Surface(surface)
-    precision = 1e-9 * float(np.ptp(samples, axis=0).max() or 1.0)
-    u, v = np.empty(len(points)), np.empty(len(points))
-    for k, p in enumerate(points):
-        seed = gp_Pnt2d(float(gu.ravel()[nearest[k]]), float(gv.ravel()[nearest[k]]))
-        uv = analysis.NextValueOfUV(seed, gp_Pnt(*map(float, p)), precision, -1.0)
-        u[k], v[k] = uv.X(), uv.Y()
-    u, v = np.clip(u, u0, u1), np.clip(v, v0, v1)
-    dist = np.linalg.norm(net.evaluate(u, v) - points, axis=1)
-    return u, v, dist
-
-
-def _refine(surface: Geom_BSplineSurface, u: np.ndarray, v: np.ndarray, bad: np.ndarray) -> bool:
-    """Insert a knot in the middle of every span that holds a badly matched point."""
-    added = False
-    for direction, params in (("U", u[bad]), ("V", v[bad])):
-        knots = surface.UKnots() if direction == "U" else surface.VKnots()
-        values = np.array(list(knots))
-        spans = np.unique(np.searchsorted(values, params, side="right") - 1)
-        for s in spans[(spans >= 0) & (spans < len(values) - 1)]:
-            mid = float((values[s] + values[s + 1]) / 2)
-            if direction == "U":
-                surface.InsertUKnot(mid, 1, 0.0)
-            else:
-                surface.InsertVKnot(mid, 1, 0.0)
-            added = True
-    return added
-
-
-def _tangent_rows(
-    surface: Geom_BSplineSurface, planes: SidePlanes, on_surface: float
-) -> TangentRows:
-    """Conditions for the tangent planes whose points lie on this surface's boundary (not at
-    a corner), with the parameter step that points inwards there."""
-    u, v, dist = project(surface, planes.points)
-    u0, u1, v0, v1 = surface.Bounds()
-    hu, hv = 1e-4 * (u1 - u0), 1e-4 * (v1 - v0)
-    at = {
-        "u0": np.abs(u - u0) < 10 * hu,
-        "u1": np.abs(u - u1) < 10 * hu,
-        "v0": np.abs(v - v0) < 10 * hv,
-        "v1": np.abs(v - v1) < 10 * hv,
-    }
-    on_u = (at["u0"] | at["u1"]) & ~(at["v0"] | at["v1"])
-    on_v = (at["v0"] | at["v1"]) & ~(at["u0"] | at["u1"])
-    keep = (dist < on_surface) & (on_u | on_v)
-    du = np.where(on_u, np.where(at["u0"], hu, -hu), 0.0)
-    dv = np.where(on_v, np.where(at["v0"], hv, -hv), 0.0)
-    u = np.where(at["u0"], u0, np.where(at["u1"], u1, u))
-    v = np.where(at["v0"], v0, np.where(at["v1"], v1, v))
-    return TangentRows(u[keep], v[keep], du[keep], dv[keep], planes.normals[keep])
-
-
-def _at_least(surface: Geom_BSplineSurface, spans: int) -> None:
-    """Split the longest knot spans until each direction has ``spans`` (room to fit in)."""
-    for direction in ("U", "V"):
-        while True:
-            values = np.array(list(surface.UKnots() if direction == "U" else surface.VKnots()))
-            if len(values) - 1 >= spans:
-                break
-            k = int(np.argmax(np.diff(values)))
-            mid = float((values[k] + values[k + 1]) / 2)
-            if direction == "U":
-                surface.InsertUKnot(mid, 1, 0.0)
-            else:
-                surface.InsertVKnot(mid, 1, 0.0)
-
-
-def fit_patch(
-    curves: list[Geom_BSplineCurve],
-    interior: np.ndarray,
-    tolerance: float,
-    planes: SidePlanes | None = None,
-    fairness: float = 1e-3,
-    rounds: int = 6,
-) -> tuple[Geom_BSplineSurface, float]:
-    """The patch through its four side curves, near its interior points, and (where given)
-    in the network's tangent planes along its sides."""
-    surface = coons(curves)
-    if not len(interior) and planes is None:
-        return surface, 0.0
-    _at_least(surface, MIN_SPANS)
-    u, v, dist = project(surface, interior)
-    for _ in range(rounds):
-        rows = _tangent_rows(surface, planes, 1e-3 * tolerance) if planes else None
-        net = fit_interior(to_net(surface), interior, u, v, fairness, rows)
-        surface = from_net(net)
-        u, v, dist = project(surface, interior)
-        bad = dist > tolerance
-        if not bad.any() or not _refine(surface, u, v, bad):
-            break
-        u, v, _ = project(surface, interior)
-    return surface, float(dist.max()) if len(dist) else 0.0
-
-
-@dataclass(frozen=True)
-class SidePlanes:
-    """Points along a region's sides and the normal of the tangent plane there."""
-
-    points: np.ndarray
-    normals: np.ndarray
-
-
-def side_planes(faces: Faces, sides: SideCurves, region: Region) -> SidePlanes:
-    """The tangent plane the network gives along each side: the side curve's tangent and the
-    tangent of a curve crossing it into the region (its one-sided tangent, so a chine stays
-    sharp), at every node of the side, blended in between. Neighbours across a smooth side
-    get the same planes, since the crossing curves are smooth there."""
-    g = faces.graph
-    pts, normals = [], []
-    for chain in region.sides:
-        curve = g.edges[chain[0] >> 1].curve
-        spline = sides.spline(curve).spline
-        # each node of the side with the dart leaving it along the side (the last: arriving)
-        stops = [(d, d) for d in chain] + [(chain[-1] ^ 1, chain[-1])]
-        found = []
-        for dart, _along in stops:
-            n = _node_normal(faces, sides, region, dart)
-            if n is not None:
-                found.append((_param(sides, g, dart), n))
-        for (ta, na), (tb, nb) in zip(found[:-1], found[1:], strict=True):
-            nb = nb if na @ nb >= 0 else -nb
-            for f in np.linspace(0.0, 1.0, PLANE_SAMPLES, endpoint=False):
-                blend = (1 - f) * na + f * nb
-                point = spline.Value(ta + f * (tb - ta))
-                pts.append((point.X(), point.Y(), point.Z()))
-                normals.append(blend / np.linalg.norm(blend))
-    if not pts:
-        return SidePlanes(np.zeros((0, 3)), np.zeros((0, 3)))
-    return SidePlanes(np.array(pts), np.array(normals))
-
-
-def _node_normal(faces: Faces, sides: SideCurves, region: Region, dart: int) -> np.ndarray | None:
-    """The tangent plane's normal at a dart's tail: side tangent x crossing tangent.
-
-    Where the surface is smooth the crossing curve is chosen among all curves through the
-    node (the most nearly square one), so both neighbours of the side get the same plane.
-    Where it breaks (a chine, or a crossing curve with a knuckle there) only curves running
-    into this region count, with their one-sided tangent, so the crease stays sharp.
-    """
-    g = faces.graph
+def curve_samples(faces: Faces, sides: SideCurves, region: Region) -> np.ndarray:
+    """Points of the interior curves' splines between their points (CURVE_SAMPLES between
+    each two): the designer's curves inside the region, not only their points."""
     df = faces.dart_face
-    node, curve = g.tail(dart), g.edges[dart >> 1].curve
-    crossing = [c for c in faces.rotation[node] if g.edges[c >> 1].curve != curve]
-    sharp = g.edges[dart >> 1].chine or any(
-        g.edges[c >> 1].curve in g.knuckles[node] for c in crossing
-    )
-    if sharp:
-        crossing = [c for c in crossing if df[c] in region.faces or df[c ^ 1] in region.faces]
-    t_side = _tangent(sides, g, dart)
-    best, size = None, MIN_CROSSING_SINE  # nearly tangent curves give no plane
-    for c in crossing:
-        n = np.cross(t_side, _tangent(sides, g, c))
-        if np.linalg.norm(n) > size:
-            best, size = n, float(np.linalg.norm(n))
-    return None if best is None else best / size
-
-
-def _param(sides: SideCurves, g: CurveGraph, dart: int) -> float:
-    """The spline parameter of a dart's tail on its polycurve."""
-    e = g.edges[dart >> 1]
-    return float(sides.spline(e.curve).params[e.last if dart & 1 else e.first])
-
-
-def _tangent(sides: SideCurves, g: CurveGraph, dart: int) -> np.ndarray:
-    """The one-sided unit tangent of a dart's curve at its tail, in the dart's direction."""
-    e = g.edges[dart >> 1]
-    cs = sides.spline(e.curve)
-    t = _param(sides, g, dart)
-    step = 1e-6 * float(cs.params[-1]) * (-1.0 if dart & 1 else 1.0)
-    a, b = cs.spline.Value(t), cs.spline.Value(t + step)
-    vec = np.array([b.X() - a.X(), b.Y() - a.Y(), b.Z() - a.Z()])
-    return vec / (np.linalg.norm(vec) or 1.0)
+    inside = region.faces
+    out = []
+    for e in faces.graph.edges:
+        if int(df[2 * e.id]) in inside and int(df[2 * e.id + 1]) in inside:
+            spline, params = sides.numpy_spline(e.curve), sides.spline(e.curve).params
+            t = params[e.first : e.last + 1]
+            f = np.arange(1, CURVE_SAMPLES + 1) / (CURVE_SAMPLES + 1)
+            out.append(spline((t[:-1, None] + f[None, :] * np.diff(t)[:, None]).ravel()))
+    return np.concatenate(out) if out else np.zeros((0, 3))
 
 
 def snapped(graph: CurveGraph) -> Network:
@@ -284,30 +128,282 @@ def snapped(graph: CurveGraph) -> Network:
     return replace(graph.network, polycurves=tuple(curves))
 
 
+def side_key(sides: SideCurves, ref: SideRef) -> SideKey:
+    """The key of a network side: its polycurve and the parameters of its end points."""
+    params = sides.spline(ref[0]).params
+    return SideKey(("curve", ref[0]), float(params[ref[1]]), float(params[ref[2]]))
+
+
 def region_quads(
-    sides: SideCurves, faces: Faces, region: Region, triangles: TriangleMode
+    sides: SideCurves, faces: Faces, region: Region, triangles: TriangleMode, name: str
 ) -> tuple[tuple[SideRef, ...], list[Quad]]:
     """A region's sides, and the quads its surface is made of: itself when four-sided."""
     refs = tuple(side_ref(faces.graph, chain) for chain in region.sides)
     curves = [sides.side(*ref) for ref in refs]
+    keys = [side_key(sides, ref) for ref in refs]
     inner = interior_points(faces, region)
+    between = curve_samples(faces, sides, region)
     n = len(curves)
     if n == 4:
-        return refs, [Quad(tuple(curves), inner)]
+        return refs, [Quad(tuple(curves), tuple(keys), inner, between)]
     if n < 3 or (n == 3 and triangles == "degenerate"):
-        return refs, [Quad(tuple(make_four(curves)), inner)]
-    return refs, split_around_point(curves, inner)
+        four, four_keys = make_four(curves, keys)
+        return refs, [Quad(tuple(four), tuple(four_keys), inner, between)]
+    return refs, split_around_point(curves, keys, inner, between, name)
+
+
+@dataclass(frozen=True, eq=False)
+class Fitted:
+    """A patch's surface, the parameters of its interior points and their distances."""
+
+    net: SurfaceNet
+    u: np.ndarray
+    v: np.ndarray
+    distance: np.ndarray
+
+    def deviation_of(self, count: int) -> float:
+        """The largest distance of the first ``count`` points (the network's own)."""
+        return float(self.distance[:count].max()) if count else 0.0
+
+
+@dataclass(frozen=True)
+class Condition:
+    """Part [lo, hi] of boundary ``side`` of a patch that must follow ``normal(s)``."""
+
+    side: int
+    lo: float
+    hi: float
+    normal: Callable[[np.ndarray], np.ndarray]
+    #: where it need not: sharp, or near a node where the network has no tangent plane
+    free: Callable[[np.ndarray], np.ndarray]
+
+
+def _insert(fitted: Fitted, direction: str, values: np.ndarray) -> Fitted:
+    """Knots at ``values`` added to the surface (which keeps its shape)."""
+    net = fitted.net
+    for t in np.unique(values):
+        net = net.insert(direction, float(t))
+    return replace(fitted, net=net)
+
+
+def _mid_spans(knots: np.ndarray, params: np.ndarray) -> np.ndarray:
+    """The middle of every knot span holding one of ``params``."""
+    values = np.unique(knots)
+    spans = np.unique(
+        np.clip(np.searchsorted(values, params, side="right") - 1, 0, len(values) - 2)
+    )
+    return 0.5 * (values[spans] + values[spans + 1])
+
+
+def _at_least(fitted: Fitted, spans: int) -> Fitted:
+    """Split the longest knot spans until each direction has ``spans``."""
+    for direction in ("u", "v"):
+        while True:
+            knots = np.unique(fitted.net.uknots if direction == "u" else fitted.net.vknots)
+            if len(knots) - 1 >= spans:
+                break
+            k = int(np.argmax(np.diff(knots)))
+            fitted = _insert(fitted, direction, np.array([0.5 * (knots[k] + knots[k + 1])]))
+    return fitted
+
+
+def start_fit(curves: tuple, interior: np.ndarray) -> Fitted:
+    """The Coons patch of the four sides, with the interior points projected on it."""
+    net = coons(curves)
+    fitted = _at_least(Fitted(net, np.zeros(0), np.zeros(0), np.zeros(0)), MIN_SPANS)
+    proj = project(fitted.net, interior)
+    return replace(fitted, u=proj.u, v=proj.v, distance=proj.distance)
+
+
+def plane_conditions(net: SurfaceNet, conditions: list[Condition]) -> Planes | None:
+    """Tangent-plane conditions at the Greville abscissae inside each condition's part of
+    its side (not at the patch's corners, nor where the seam is sharp)."""
+    us, vs, across, normals, scale = [], [], [], [], []
+    for c in conditions:
+        along = ACROSS[c.side] == "v"
+        knots, degree = (net.uknots, net.udegree) if along else (net.vknots, net.vdegree)
+        g = greville(knots, degree)
+        s = g[(g > c.lo + 1e-9) & (g < c.hi - 1e-9) & (g > 1e-9) & (g < 1 - 1e-9)]
+        s = s[~c.free(s)]
+        if not len(s):
+            continue
+        u, v = boundary_uv(c.side, s)
+        d = net.derivatives(u, v, 1)
+        cross = d[0, 1] if along else d[1, 0]
+        us.append(u)
+        vs.append(v)
+        across.append(np.full(len(s), ACROSS[c.side]))
+        normals.append(c.normal(s))
+        scale.append(np.linalg.norm(cross, axis=1))
+    if not us:
+        return None
+    return Planes(
+        np.concatenate(us),
+        np.concatenate(vs),
+        np.concatenate(across),
+        np.concatenate(normals),
+        np.concatenate(scale),
+    )
+
+
+def field_angles(net: SurfaceNet, c: Condition) -> tuple[np.ndarray, np.ndarray]:
+    """Boundary parameters along a condition's part and the angle (degrees) between the
+    patch's outward normal and the field there (a fold reads as up to 180)."""
+    knots = net.uknots if ACROSS[c.side] == "v" else net.vknots
+    values = np.unique(knots)
+    s = np.concatenate(
+        [
+            np.linspace(a, b, FIELD_SAMPLES, endpoint=False)[1:]
+            for a, b in zip(values[:-1], values[1:], strict=True)
+        ]
+    )
+    s = s[(s > c.lo) & (s < c.hi)]
+    s = s[~c.free(s)]
+    if not len(s):
+        return s, s
+    u, v = boundary_uv(c.side, s)
+    cos = np.einsum("ij,ij->i", net.normals(u, v), c.normal(s))
+    return s, np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
+
+
+def refit(
+    fitted: Fitted,
+    points: np.ndarray,
+    tolerance: float,
+    conditions: list[Condition],
+    rounds: int = ROUNDS,
+) -> tuple[Fitted, float]:
+    """Fit, reproject, and add knots where a point or the field is missed, for ``rounds``;
+    the worst angle to the field at the end."""
+    worst = 0.0
+    for _ in range(rounds):
+        planes = plane_conditions(fitted.net, conditions)
+        net = fit_interior(fitted.net, points, fitted.u, fitted.v, planes)
+        proj = project(net, points, start=(fitted.u, fitted.v)) if len(points) else None
+        fitted = replace(fitted, net=net)
+        if proj is not None:
+            fitted = replace(fitted, u=proj.u, v=proj.v, distance=proj.distance)
+        bad = fitted.distance > tolerance
+        add_u = [_mid_spans(net.uknots, fitted.u[bad])] if bad.any() else []
+        add_v = [_mid_spans(net.vknots, fitted.v[bad])] if bad.any() else []
+        worst = 0.0
+        for c in conditions:
+            s, angle = field_angles(net, c)
+            off = angle > FIELD_DEG
+            worst = max(worst, float(angle.max(initial=0.0)))
+            if off.any():
+                along = ACROSS[c.side] == "v"
+                (add_u if along else add_v).append(
+                    _mid_spans(net.uknots if along else net.vknots, s[off])
+                )
+        if not add_u and not add_v:
+            break
+        if add_u:
+            fitted = _insert(fitted, "u", np.concatenate(add_u))
+        if add_v:
+            fitted = _insert(fitted, "v", np.concatenate(add_v))
+    return fitted, worst
+
+
+def curve_sharpness(faces: Faces, sides: SideCurves) -> Callable[[Hashable], Callable]:
+    """For a curve key, where along it the surface is sharp (a chine or knuckle line)."""
+    g = faces.graph
+
+    def of(curve: Hashable) -> Callable[[np.ndarray], np.ndarray]:
+        if not (isinstance(curve, tuple) and curve[0] == "curve"):
+            return lambda t: np.zeros(np.shape(t), dtype=bool)
+        c = curve[1]
+        params = sides.spline(c).params
+        edges = g.curve_edges[c]
+        lo = np.array([params[g.edges[e].first] for e in edges])
+        hi = np.array([params[g.edges[e].last] for e in edges])
+        sharp = np.array([is_sharp(faces, e) for e in edges])
+
+        def at(t: np.ndarray) -> np.ndarray:
+            t = np.asarray(t, float)
+            k = np.clip(np.searchsorted(hi, t, side="left"), 0, len(hi) - 1)
+            return sharp[k] & (t >= lo[k] - 1e-12)
+
+        return at
+
+    return of
 
 
 def build_patches(partition: Partition, faces: Faces, tolerance: float) -> list[Patch]:
     """The patches of a layout, every side built once and shared by its neighbours."""
     sides = SideCurves(snapped(faces.graph))
-    out = []
+    made: list[tuple[str, Region, tuple[SideRef, ...], Quad]] = []
     for k, region in enumerate(partition.regions):
-        refs, quads = region_quads(sides, faces, region, partition.triangles)
-        planes = side_planes(faces, sides, region)
+        refs, quads = region_quads(sides, faces, region, partition.triangles, f"spoke_{k}")
         for j, quad in enumerate(quads):
-            surface, deviation = fit_patch(list(quad.curves), quad.interior, tolerance, planes)
             name = f"region_{k}" if len(quads) == 1 else f"region_{k}_{j}"
-            out.append(Patch(name, region, surface, refs, quad.interior, deviation))
+            made.append((name, region, refs, quad))
+    first = []
+    for _, _, _, quad in made:
+        fitted = start_fit(quad.curves, quad.data)
+        first.append(refit(fitted, quad.data, tolerance, [])[0])
+    keys = [quad.keys for _, _, _, quad in made]
+    sharp = curve_sharpness(faces, sides)
+    conditions: list[list[Condition]] = [[] for _ in made]
+    nets = [f.net for f in first]
+    for seam in find_seams(keys, sharp):
+        nodes = seam_nodes(seam, faces, sides)
+        odd = singular_ends(seam, nets, keys, G1_DEG, _singular_reach(nodes))
+        field = normal_field(seam, nets, keys, _reach(nodes), odd)
+        for patch, side in ((seam.a, seam.a_side), (seam.b, seam.b_side)):
+            conditions[patch].append(_condition(field, patch, side, keys))
+    out = []
+    for (name, region, refs, quad), fitted, conds in zip(made, first, conditions, strict=True):
+        worst = 0.0
+        if conds:
+            fitted, worst = refit(fitted, quad.data, tolerance, conds)
+        deviation = fitted.deviation_of(len(quad.interior))
+        surface = from_net(fitted.net)
+        out.append(
+            Patch(
+                name, region, surface, refs, quad.interior, deviation, fitted.net, quad.keys, worst
+            )
+        )
     return out
+
+
+def seam_nodes(seam: Seam, faces: Faces, sides: SideCurves) -> np.ndarray:
+    """Curve parameters of the seam's ends and of the network nodes between them."""
+    inside: list[float] = []
+    if isinstance(seam.curve, tuple) and seam.curve[0] == "curve":
+        g = faces.graph
+        params = sides.spline(seam.curve[1]).params
+        ends = {float(params[g.edges[e].first]) for e in g.curve_edges[seam.curve[1]]}
+        inside = [t for t in ends if seam.lo < t < seam.hi]
+    return np.array(sorted([seam.lo, seam.hi, *inside]))
+
+
+def _reach(nodes: np.ndarray) -> float:
+    """How far from a corner the field turns to that corner's normal: the mean spacing of
+    the nodes along the seam."""
+    return float(nodes[-1] - nodes[0]) / (len(nodes) - 1)
+
+
+def _singular_reach(nodes: np.ndarray) -> Callable[[float], float]:
+    """How far from a singular end the seam is let go: SINGULAR_REACH of its first edge."""
+
+    def reach(t: float) -> float:
+        gaps = np.abs(nodes - t)
+        return SINGULAR_REACH * float(gaps[gaps > 0].min(initial=nodes[-1] - nodes[0]))
+
+    return reach
+
+
+def _condition(field: Field, patch: int, side: int, keys: list[tuple[SideKey, ...]]) -> Condition:
+    """The field as a condition on one patch's side, in that side's own parameter."""
+    seam = field.seam
+    t0, t1 = key_range(keys[patch][side], side)
+    s_lo, s_hi = sorted(((seam.lo - t0) / (t1 - t0), (seam.hi - t0) / (t1 - t0)))
+
+    def normal(s: np.ndarray) -> np.ndarray:
+        return field.normal(t0 + np.asarray(s, float) * (t1 - t0))
+
+    def free(s: np.ndarray) -> np.ndarray:
+        return field.free(t0 + np.asarray(s, float) * (t1 - t0))
+
+    return Condition(side, s_lo, s_hi, normal, free)

@@ -17,6 +17,7 @@ from OCP.Geom import Geom_BSplineCurve
 from OCP.gp import gp_Pnt
 from scipy.interpolate import RBFInterpolator
 
+from hullcad.surface.continuity import SideKey
 from hullcad.surface.curves import polycurve_spline, sample
 
 SPOKE_POINTS = 9
@@ -24,10 +25,19 @@ SPOKE_POINTS = 9
 
 @dataclass(frozen=True, eq=False)
 class Quad:
-    """Four curves meeting end to end, and the interior points the quad should meet."""
+    """Four curves meeting end to end, the curve each lies on, and the interior points the
+    quad should meet."""
 
     curves: tuple[Geom_BSplineCurve, ...]
+    keys: tuple[SideKey, ...]
     interior: np.ndarray
+    #: points of the interior curves between the network's points
+    between: np.ndarray
+
+    @property
+    def data(self) -> np.ndarray:
+        """Everything the surface is fitted to: the network's points first."""
+        return np.concatenate([self.interior, self.between])
 
 
 def halves(curve: Geom_BSplineCurve) -> tuple[Geom_BSplineCurve, Geom_BSplineCurve]:
@@ -48,14 +58,22 @@ def _length(curve: Geom_BSplineCurve) -> float:
     return float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum())
 
 
-def make_four(curves: list[Geom_BSplineCurve]) -> list[Geom_BSplineCurve]:
+def key_halves(key: SideKey) -> tuple[SideKey, SideKey]:
+    """The keys of a side's two :func:`halves` (its parameter is linear in the curve's)."""
+    mid = 0.5 * (key.start + key.end)
+    return SideKey(key.curve, key.start, mid), SideKey(key.curve, mid, key.end)
+
+
+def make_four(
+    curves: list[Geom_BSplineCurve], keys: list[SideKey]
+) -> tuple[list[Geom_BSplineCurve], list[SideKey]]:
     """Fewer than four sides: cut the longest side in two until there are four."""
-    curves = list(curves)
+    curves, keys = list(curves), list(keys)
     while len(curves) < 4:
         k = int(np.argmax([_length(c) for c in curves]))
-        a, b = halves(curves[k])
-        curves[k : k + 1] = [a, b]
-    return curves
+        curves[k : k + 1] = halves(curves[k])
+        keys[k : k + 1] = key_halves(keys[k])
+    return curves, keys
 
 
 class _Height:
@@ -78,9 +96,15 @@ class _Height:
         return self.origin + st @ self.frame[:2] + h[:, None] * self.frame[2]
 
 
-def split_around_point(curves: list[Geom_BSplineCurve], interior: np.ndarray) -> list[Quad]:
+def split_around_point(
+    curves: list[Geom_BSplineCurve],
+    keys: list[SideKey],
+    interior: np.ndarray,
+    between: np.ndarray,
+    name: str,
+) -> list[Quad]:
     """n quads around an inner point: corner k, half of side k, spoke k, spoke k - 1, and the
-    second half of side k - 1."""
+    second half of side k - 1; spoke k lies on the curve ``(name, k)``."""
     n = len(curves)
     boundary = np.concatenate([sample(c, 12)[:-1] for c in curves])
     height = _Height(np.concatenate([boundary, interior]) if len(interior) else boundary)
@@ -96,16 +120,28 @@ def split_around_point(curves: list[Geom_BSplineCurve], interior: np.ndarray) ->
         if k:
             pts[0] = _xyz(spokes[0].StartPoint())
         spokes.append(polycurve_spline(pts, [False] * len(pts)).spline)
+    half_keys = [key_halves(key) for key in keys]
+    spoke_keys = [
+        SideKey((name, k), s.FirstParameter(), s.LastParameter()) for k, s in enumerate(spokes)
+    ]
     quads = []
     for k in range(n):
         back = spokes[k].Copy()
         back.Reverse()
         loop = [seconds[k - 1], firsts[k], back, spokes[k - 1]]
-        mine = interior
-        if len(interior):
-            outline = height.flat(np.concatenate([sample(c, 8)[:-1] for c in loop]))
-            mine = interior[Path(outline).contains_points(height.flat(interior))]
-        quads.append(Quad(tuple(loop), mine))
+        out = spoke_keys[k]
+        loop_keys = (
+            half_keys[k - 1][1],
+            half_keys[k][0],
+            SideKey(out.curve, out.end, out.start),
+            spoke_keys[k - 1],
+        )
+        outline = Path(height.flat(np.concatenate([sample(c, 8)[:-1] for c in loop])))
+
+        def inside(pts: np.ndarray, outline: Path = outline) -> np.ndarray:
+            return pts[outline.contains_points(height.flat(pts))] if len(pts) else pts
+
+        quads.append(Quad(tuple(loop), loop_keys, inside(interior), inside(between)))
     return quads
 
 
