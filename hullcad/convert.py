@@ -37,8 +37,9 @@ from hullcad.surface.patch import Patch, build_patches, snapped
 
 #: the stages :func:`convert` reports, in order
 STAGES = ("faces", "partition", "surfaces", "sew", "check")
-#: patches must meet every interior network point this closely (mm); fits aim at a half
+#: patches must meet every interior network point this closely (mm); fits aim at FIT_AIM
 FIT_MM = 0.5
+FIT_AIM = 0.4
 
 
 @dataclass(frozen=True, eq=False)
@@ -100,7 +101,7 @@ def convert(
         "partition",
         lambda: partition(found, method, time_limit=time_limit, triangles=triangles, seed=seed),
     )
-    fit = tol.from_mm(FIT_MM) / 2
+    fit = tol.from_mm(FIT_MM) * FIT_AIM
     patches: list[Patch] = timed("surfaces", lambda: build_patches(layout, found, fit))
     sew_tol = sewing_tolerance(network)
 

@@ -23,6 +23,9 @@ from hullcad.surface.bspline import SurfaceNet
 
 #: within this (of a curve's parameter range) two ends are one point
 SAME = 1e-9
+#: where a patch's parameter lines meet at less than this sine (a degenerate corner),
+#: its normal is not defined well enough to count
+MIN_SINE = 0.1
 #: how strongly a fixed corner pulls the field to its normal, against the other patch's
 CORNER_PULL = 1e3
 
@@ -128,10 +131,10 @@ class Field:
     normal: Callable[[np.ndarray], np.ndarray]
     singular: tuple[Singular, ...] = ()
 
-    def free(self, t: np.ndarray) -> np.ndarray:
-        """Where the seam is not asked to follow the field: sharp, or near a singular end."""
+    def loose(self, t: np.ndarray) -> np.ndarray:
+        """Where the seam need not follow the field exactly: near a singular end."""
         t = np.asarray(t, float)
-        out = self.seam.sharp(t)
+        out = np.zeros(t.shape, dtype=bool)
         for s in self.singular:
             out = out | (np.abs(t - s.t) < s.reach)
         return out
@@ -175,8 +178,9 @@ def normal_field(
     reach: float,
     singular: tuple[Singular, ...] = (),
 ) -> Field:
-    """The seam's field from the two patches' current surfaces (their outward normals);
-    a patch's corner pulls the field to its own normal within ``reach`` of it."""
+    """The seam's field from the two patches' current surfaces (their outward normals,
+    each weighted by the sine between its parameter lines); a patch's corner pulls the
+    field to its own normal within ``reach`` of it."""
     ends = {p: _corner_ends(seam, p, keys) for p in (seam.a, seam.b)}
 
     def weight(patch: int, t: np.ndarray) -> np.ndarray:
@@ -193,8 +197,10 @@ def normal_field(
             u, v = boundary_uv(side, seam.params(patch, keys, t))
             d = nets[patch].derivatives(u, v, 1)
             n = np.cross(d[1, 0], d[0, 1])
-            n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
-            out += weight(patch, t)[:, None] * n
+            size = np.linalg.norm(d[1, 0], axis=1) * np.linalg.norm(d[0, 1], axis=1)
+            # n / size is the unit normal times the sine between the parameter lines: a
+            # patch counts little where its normal is ill defined (a degenerate corner)
+            out += (weight(patch, t) / np.maximum(size, 1e-300))[:, None] * n
             if patch == seam.a:
                 tangent = d[1, 0] if ACROSS[side] == "v" else d[0, 1]
         tangent /= np.maximum(np.linalg.norm(tangent, axis=1, keepdims=True), 1e-300)

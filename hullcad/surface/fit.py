@@ -2,11 +2,13 @@
 
 Least squares on the interior poles: the points of the curves a merge removed from the
 layout are matched at their parameters, and the surface's thin-plate energy keeps it fair
-where there are no points. Tangent-plane
-conditions along the sides (``n . dS/dcross = 0`` at given parameters, linear in the poles)
-are hard equality constraints, solved with the KKT system: the shared tangent plane along a
-smooth side holds up to rounding at every condition, whatever the points want. Boundary poles
-never move: the four sides stay exactly the side curves.
+where there are no points. Along sides that must meet a neighbour's tangent plane, the
+first row of interior poles (which alone, with the boundary, makes the derivative across
+the side) is solved first: as near as it can be to a target derivative (the patch's own
+first fit's), with ``n . dS/dcross = 0`` at given parameters as hard equality constraints
+(a small KKT system), so the shared tangent plane holds up to rounding at every condition.
+The rest of the interior is then fitted with that row held. Boundary poles never move: the
+four sides stay exactly the side curves.
 """
 
 from __future__ import annotations
@@ -15,27 +17,34 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.polynomial.legendre import leggauss
-from scipy.linalg import cho_factor, cho_solve, cho_solve_banded, cholesky_banded
-from scipy.sparse import csr_matrix, diags, kron
+from scipy.linalg import cho_solve_banded, cholesky_banded
+from scipy.sparse import block_diag, bmat, csr_matrix, diags, identity, kron
+from scipy.sparse.linalg import splu
 
 from hullcad.surface.bspline import SurfaceNet, basis_ders
 
 #: weight of the fairness energy against matching the points, relative (by trace)
 FAIRNESS = 1e-4
+#: how strongly the rows next to conditioned sides stay where they are, against their
+#: target derivatives (relative), so that rows no condition reaches stay put
+RING_HOLD = 1e-6
 #: the KKT system's regularisation of the constraints, relative to the energy's scale
 KKT_EPS = 1e-12
 
 
 @dataclass(frozen=True)
 class Planes:
-    """Tangent-plane conditions: at (u, v) on a side, the derivative across it ("u" or "v")
-    must be normal to ``normals``; ``scale`` is that derivative's typical length."""
+    """Conditions on the derivative across sides at (u, v) on boundary ``side`` (0: v = 0,
+    1: u = 1, 2: v = 1, 3: u = 0): near ``target`` (relative to ``scale``, its typical
+    length), and, where ``hard``, normal to ``normals``."""
 
+    side: np.ndarray
     u: np.ndarray
     v: np.ndarray
-    across: np.ndarray
-    normals: np.ndarray
+    target: np.ndarray
     scale: np.ndarray
+    hard: np.ndarray
+    normals: np.ndarray
 
     def __len__(self) -> int:
         return len(self.u)
@@ -99,8 +108,16 @@ def fit_interior(
     nu, nv, _ = net.poles.shape
     if nu < 3 or nv < 3:
         return net
+    sides = set() if planes is None or not len(planes) else {int(b) for b in planes.side}
+    if sides:
+        net = net.with_poles(_fit_rows(net, planes, _ring(nu, nv, sides)))
+    # the interior poles not held by the rows next to conditioned sides: a rectangle
+    i0, i1 = (2 if 3 in sides else 1), (nu - 2 if 1 in sides else nu - 1)
+    j0, j1 = (2 if 0 in sides else 1), (nv - 2 if 2 in sides else nv - 1)
+    if i1 <= i0 or j1 <= j0:
+        return net
     inner = np.zeros((nu, nv), dtype=bool)
-    inner[1:-1, 1:-1] = True
+    inner[i0:i1, j0:j1] = True
     inner = inner.ravel()
     flat = net.poles.reshape(-1, 3)
     fixed = flat[~inner]
@@ -114,14 +131,61 @@ def fit_interior(
         weight = fairness * kb.diagonal().sum() / max(k.diagonal().sum(), 1e-300)
         k = kb + weight * k
         rhs = bi.T @ (points - bf @ fixed) + weight * rhs
-    solver = BandedCholesky(csr_matrix(k), (nu - 2, nv - 2))
-    if planes is None or not len(planes):
-        solved = solver.solve(np.asarray(rhs))
-    else:
-        solved = _constrained(net, solver, np.asarray(rhs), planes, inner, fixed)
+    solved = BandedCholesky(csr_matrix(k), (i1 - i0, j1 - j0)).solve(np.asarray(rhs))
     out = flat.copy()
     out[inner] = solved
     return net.with_poles(out.reshape(nu, nv, 3))
+
+
+def _ring(nu: int, nv: int, sides: set[int]) -> np.ndarray:
+    """The interior poles next to the given sides (flat mask)."""
+    ring = np.zeros((nu, nv), dtype=bool)
+    if 0 in sides:
+        ring[1:-1, 1] = True
+    if 2 in sides:
+        ring[1:-1, nv - 2] = True
+    if 3 in sides:
+        ring[1, 1:-1] = True
+    if 1 in sides:
+        ring[nu - 2, 1:-1] = True
+    return ring.ravel()
+
+
+def _fit_rows(net: SurfaceNet, planes: Planes, ring: np.ndarray) -> np.ndarray:
+    """Poles with the rows next to the conditioned sides solved: least squares towards the
+    target derivatives (a little towards their present place, where nothing else holds
+    them), the plane conditions exact (KKT, its constraint block regularised a little so
+    that redundant conditions at a corner do not make it singular)."""
+    nu, nv, _ = net.poles.shape
+    flat = net.poles.reshape(-1, 3)
+    across_u = (planes.side == 1) | (planes.side == 3)
+    du = net.basis(planes.u, planes.v, 1, 0)
+    dv = net.basis(planes.u, planes.v, 0, 1)
+    d = csr_matrix(diags(across_u.astype(float)) @ du + diags((~across_u).astype(float)) @ dv)
+    w = 1.0 / np.maximum(planes.scale, 1e-300)
+    a, known = csr_matrix(diags(w) @ d[:, ring]), d[:, ~ring] @ flat[~ring]
+    h = csr_matrix(a.T @ a)
+    hold = RING_HOLD * float(h.diagonal().mean())
+    h = h + hold * identity(h.shape[0])
+    start = flat[ring]
+    rhs = a.T @ (w[:, None] * (planes.target - known)) + hold * start
+    hard = np.flatnonzero(planes.hard)
+    n = planes.normals[hard] * w[hard, None]
+    rows = d[hard][:, ring]
+    c = csr_matrix(bmat([[diags(n[:, k]) @ rows for k in range(3)]]))
+    goal = -np.einsum("ij,ij->i", known[hard], n)
+    m = h.shape[0]
+    eps = KKT_EPS * float(h.diagonal().mean())
+    kkt = bmat(
+        [
+            [block_diag([h, h, h]), c.T],
+            [c, -eps * identity(len(hard))],
+        ]
+    ).tocsc()
+    solved = splu(kkt).solve(np.concatenate([np.asarray(rhs).T.ravel(), goal]))
+    out = flat.copy()
+    out[ring] = solved[: 3 * m].reshape(3, m).T
+    return out.reshape(nu, nv, 3)
 
 
 class BandedCholesky:
@@ -149,36 +213,3 @@ class BandedCholesky:
         out = np.empty_like(rhs, dtype=float)
         out[self.order] = cho_solve_banded((self.factor, False), rhs[self.order])
         return out
-
-
-def _constrained(
-    net: SurfaceNet,
-    solver: BandedCholesky,
-    rhs: np.ndarray,
-    planes: Planes,
-    inner: np.ndarray,
-    fixed: np.ndarray,
-) -> np.ndarray:
-    """The three coordinates' poles with the tangent-plane equalities, by the Schur
-    complement of the KKT system: one factorisation of the normal matrix serves all three
-    coordinates and every condition (the complement is regularised a little, so that
-    redundant conditions at a corner do not make it singular)."""
-    cross_u = planes.across == "u"
-    du = net.basis(planes.u, planes.v, 1, 0)
-    dv = net.basis(planes.u, planes.v, 0, 1)
-    d = csr_matrix(diags(cross_u.astype(float)) @ du + diags((~cross_u).astype(float)) @ dv)
-    w = 1.0 / np.maximum(planes.scale, 1e-300)
-    n = planes.normals * w[:, None]
-    di, df = d[:, inner], d[:, ~inner]
-    target = -np.einsum("ij,ij->i", df @ fixed, n)
-    blocks = [csr_matrix(diags(n[:, a]) @ di) for a in range(3)]  # c x m each
-    # only the poles the conditions touch matter for the complement
-    touched = np.unique(np.concatenate([b.indices for b in blocks]))
-    free = solver.solve(np.asarray(rhs))  # (m, 3): the fit without conditions
-    ys = [solver.solve(np.asarray(b.T.toarray())) for b in blocks]  # m x c each
-    schur = sum(b[:, touched] @ y[touched] for b, y in zip(blocks, ys, strict=True))
-    residual = sum(b @ free[:, a] for a, b in enumerate(blocks)) - target
-    schur = 0.5 * (schur + schur.T)
-    schur[np.diag_indices_from(schur)] += KKT_EPS * float(np.abs(np.diag(schur)).max(initial=1.0))
-    lam = cho_solve(cho_factor(schur), residual)
-    return free - np.column_stack([y @ lam for y in ys])

@@ -23,9 +23,11 @@ from hullcad.partition.model import Partition, Region, TriangleMode
 from hullcad.surface.bspline import SurfaceNet, from_net, greville
 from hullcad.surface.continuity import (
     ACROSS,
+    MIN_SINE,
     Field,
     Seam,
     SideKey,
+    Singular,
     boundary_uv,
     find_seams,
     is_sharp,
@@ -53,6 +55,10 @@ G1_DEG = 0.5
 #: near a node where the network has no tangent plane, the part of the adjacent edge
 #: (this fraction of it) within which the two patches turn to each other
 SINGULAR_REACH = 0.02
+#: knot spans shorter than this (of the domain) are not split again
+MIN_SPAN = 1e-4
+#: how far along a side (of its length) a degenerate corner keeps it from following a field
+DEGENERATE_ZONE = 0.1
 #: samples per knot span measuring how a patch follows a seam's field
 FIELD_SAMPLES = 6
 
@@ -71,6 +77,8 @@ class Patch:
     keys: tuple[SideKey, ...]
     #: largest angle (degrees) between the patch's normal and its seams' fields
     field_deg: float = 0.0
+    #: ends of its smooth seams where the network has no tangent plane (G1 is impossible)
+    singular: tuple[Singular, ...] = ()
 
 
 def side_ref(graph: CurveGraph, chain: tuple[int, ...]) -> SideRef:
@@ -174,8 +182,11 @@ class Condition:
     lo: float
     hi: float
     normal: Callable[[np.ndarray], np.ndarray]
-    #: where it need not: sharp, or near a node where the network has no tangent plane
-    free: Callable[[np.ndarray], np.ndarray]
+    #: where the seam is a chine or knuckle line: no field there
+    sharp: Callable[[np.ndarray], np.ndarray]
+    #: where it is followed only as nearly as the patch can, not exactly: near a node where
+    #: the network has no tangent plane
+    loose: Callable[[np.ndarray], np.ndarray]
 
 
 def _insert(fitted: Fitted, direction: str, values: np.ndarray) -> Fitted:
@@ -187,11 +198,14 @@ def _insert(fitted: Fitted, direction: str, values: np.ndarray) -> Fitted:
 
 
 def _mid_spans(knots: np.ndarray, params: np.ndarray) -> np.ndarray:
-    """The middle of every knot span holding one of ``params``."""
+    """The middle of every knot span holding one of ``params``, unless the span is already
+    shorter than MIN_SPAN of the domain (refining further would not help)."""
     values = np.unique(knots)
     spans = np.unique(
         np.clip(np.searchsorted(values, params, side="right") - 1, 0, len(values) - 2)
     )
+    wide = values[spans + 1] - values[spans] > MIN_SPAN * (values[-1] - values[0])
+    spans = spans[wide]
     return 0.5 * (values[spans] + values[spans + 1])
 
 
@@ -215,35 +229,43 @@ def start_fit(curves: tuple, interior: np.ndarray) -> Fitted:
     return replace(fitted, u=proj.u, v=proj.v, distance=proj.distance)
 
 
-def plane_conditions(net: SurfaceNet, conditions: list[Condition]) -> Planes | None:
-    """Tangent-plane conditions at the Greville abscissae inside each condition's part of
-    its side (not at the patch's corners, nor where the seam is sharp)."""
-    us, vs, across, normals, scale = [], [], [], [], []
+def plane_conditions(
+    net: SurfaceNet, first: SurfaceNet, conditions: list[Condition]
+) -> Planes | None:
+    """Conditions along every side that has a seam to follow: at the Greville abscissae
+    and halfway between them, the derivative across the side near the first fit's; at the
+    Greville abscissae inside a seam (not where it is sharp, near a singular node or where
+    the patch's normal is ill defined), that derivative in the field's tangent plane."""
+    by_side: dict[int, list[Condition]] = {}
     for c in conditions:
-        along = ACROSS[c.side] == "v"
-        knots, degree = (net.uknots, net.udegree) if along else (net.vknots, net.vdegree)
-        g = greville(knots, degree)
-        s = g[(g > c.lo + 1e-9) & (g < c.hi - 1e-9) & (g > 1e-9) & (g < 1 - 1e-9)]
-        s = s[~c.free(s)]
-        if not len(s):
-            continue
-        u, v = boundary_uv(c.side, s)
-        d = net.derivatives(u, v, 1)
-        cross = d[0, 1] if along else d[1, 0]
-        us.append(u)
-        vs.append(v)
-        across.append(np.full(len(s), ACROSS[c.side]))
-        normals.append(c.normal(s))
-        scale.append(np.linalg.norm(cross, axis=1))
-    if not us:
+        by_side.setdefault(c.side, []).append(c)
+    parts = []
+    for side, conds in sorted(by_side.items()):
+        along_u = ACROSS[side] == "v"
+        knots, degree = (net.uknots, net.udegree) if along_u else (net.vknots, net.vdegree)
+        g = greville(knots, degree)[1:-1]
+        s = np.concatenate([g, 0.5 * (g[1:] + g[:-1])])
+        hard = np.concatenate([np.ones(len(g), dtype=bool), np.zeros(len(g) - 1, dtype=bool)])
+        u, v = boundary_uv(side, s)
+        d = first.derivatives(u, v, 1)
+        target = d[0, 1] if along_u else d[1, 0]
+        normals = np.zeros((len(s), 3))
+        follow = np.zeros(len(s), dtype=bool)
+        exact = np.zeros(len(s), dtype=bool)
+        for c in conds:
+            on = (s > c.lo + 1e-9) & (s < c.hi - 1e-9)
+            on[on] = ~c.sharp(s[on])
+            normals[on] = c.normal(s[on])
+            follow |= on
+            exact[on] |= ~c.loose(s[on])
+        hard &= exact & ~_near_degenerate_corner(net, side, s)
+        along = d[1, 0] if along_u else d[0, 1]
+        target[follow] = _turned(target[follow], along[follow], normals[follow])
+        scale = np.linalg.norm(d[0, 1] if along_u else d[1, 0], axis=1)
+        parts.append((np.full(len(s), side), u, v, target, scale, hard, normals))
+    if not parts:
         return None
-    return Planes(
-        np.concatenate(us),
-        np.concatenate(vs),
-        np.concatenate(across),
-        np.concatenate(normals),
-        np.concatenate(scale),
-    )
+    return Planes(*(np.concatenate(arrays) for arrays in zip(*parts, strict=True)))
 
 
 def field_angles(net: SurfaceNet, c: Condition) -> tuple[np.ndarray, np.ndarray]:
@@ -258,12 +280,44 @@ def field_angles(net: SurfaceNet, c: Condition) -> tuple[np.ndarray, np.ndarray]
         ]
     )
     s = s[(s > c.lo) & (s < c.hi)]
-    s = s[~c.free(s)]
+    s = s[~(c.sharp(s) | c.loose(s))]
     if not len(s):
         return s, s
+    s = s[~_near_degenerate_corner(net, c.side, s)]
     u, v = boundary_uv(c.side, s)
     cos = np.einsum("ij,ij->i", net.normals(u, v), c.normal(s))
     return s, np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
+
+
+def _turned(cross: np.ndarray, along: np.ndarray, normals: np.ndarray) -> np.ndarray:
+    """Derivatives across a side turned about the side's tangent into the planes normal to
+    ``normals``: the same length and the same part along the side, still pointing into
+    the patch (a projection could point it out of it, folding the patch)."""
+    t = along / np.maximum(np.linalg.norm(along, axis=1, keepdims=True), 1e-300)
+    a = np.einsum("ij,ij->i", cross, t)
+    perp = cross - a[:, None] * t
+    w = np.cross(normals, t)
+    w /= np.maximum(np.linalg.norm(w, axis=1, keepdims=True), 1e-300)
+    w *= np.where(np.einsum("ij,ij->i", w, perp) < 0, -1.0, 1.0)[:, None]
+    return a[:, None] * t + np.linalg.norm(perp, axis=1)[:, None] * w
+
+
+def _near_degenerate_corner(net: SurfaceNet, side: int, s: np.ndarray) -> np.ndarray:
+    """Where along a side the patch is within DEGENERATE_ZONE of a corner whose two sides
+    meet at a sine below MIN_SINE (a triangle's straight corner, a cusp): its normal is
+    not defined well enough there to be asked to follow a field."""
+    out = np.zeros(len(s), dtype=bool)
+    for end in (0.0, 1.0):
+        u, v = boundary_uv(side, np.array([end]))
+        if _sine(net.derivatives(u, v, 1))[0] < MIN_SINE:
+            out |= np.abs(s - end) < DEGENERATE_ZONE
+    return out
+
+
+def _sine(d: np.ndarray) -> np.ndarray:
+    """Sine of the angle between the parameter lines, from first derivatives ``d``."""
+    size = np.linalg.norm(d[1, 0], axis=1) * np.linalg.norm(d[0, 1], axis=1)
+    return np.linalg.norm(np.cross(d[1, 0], d[0, 1]), axis=1) / np.maximum(size, 1e-300)
 
 
 def refit(
@@ -276,8 +330,9 @@ def refit(
     """Fit, reproject, and add knots where a point or the field is missed, for ``rounds``;
     the worst angle to the field at the end."""
     worst = 0.0
+    first = fitted.net
     for _ in range(rounds):
-        planes = plane_conditions(fitted.net, conditions)
+        planes = plane_conditions(fitted.net, first, conditions) if conditions else None
         net = fit_interior(fitted.net, points, fitted.u, fitted.v, planes)
         proj = project(net, points, start=(fitted.u, fitted.v)) if len(points) else None
         fitted = replace(fitted, net=net)
@@ -346,25 +401,32 @@ def build_patches(partition: Partition, faces: Faces, tolerance: float) -> list[
     sharp = curve_sharpness(faces, sides)
     conditions: list[list[Condition]] = [[] for _ in made]
     nets = [f.net for f in first]
+    odd: list[list[Singular]] = [[] for _ in made]
     for seam in find_seams(keys, sharp):
+        if seam.sharp(_inside(seam)).all():
+            continue
+        pair = ((seam.a, seam.a_side), (seam.b, seam.b_side))
         nodes = seam_nodes(seam, faces, sides)
-        odd = singular_ends(seam, nets, keys, G1_DEG, _singular_reach(nodes))
-        field = normal_field(seam, nets, keys, _reach(nodes), odd)
-        for patch, side in ((seam.a, seam.a_side), (seam.b, seam.b_side)):
+        ends = singular_ends(seam, nets, keys, G1_DEG, _singular_reach(nodes))
+        field = normal_field(seam, nets, keys, _reach(nodes), ends)
+        for patch, side in pair:
             conditions[patch].append(_condition(field, patch, side, keys))
+            odd[patch].extend(ends)
     out = []
-    for (name, region, refs, quad), fitted, conds in zip(made, first, conditions, strict=True):
+    for k, ((name, region, refs, quad), fitted) in enumerate(zip(made, first, strict=True)):
         worst = 0.0
-        if conds:
-            fitted, worst = refit(fitted, quad.data, tolerance, conds)
-        deviation = fitted.deviation_of(len(quad.interior))
+        if conditions[k]:
+            fitted, worst = refit(fitted, quad.data, tolerance, conditions[k])
         surface = from_net(fitted.net)
-        out.append(
-            Patch(
-                name, region, surface, refs, quad.interior, deviation, fitted.net, quad.keys, worst
-            )
-        )
+        deviation = fitted.deviation_of(len(quad.interior))
+        patch = Patch(name, region, surface, refs, quad.interior, deviation, fitted.net, quad.keys)
+        out.append(replace(patch, field_deg=worst, singular=tuple(odd[k])))
     return out
+
+
+def _inside(seam: Seam, samples: int = 17) -> np.ndarray:
+    """Curve parameters at even steps strictly inside a seam."""
+    return seam.lo + (np.arange(samples) + 0.5) / samples * (seam.hi - seam.lo)
 
 
 def seam_nodes(seam: Seam, faces: Faces, sides: SideCurves) -> np.ndarray:
@@ -400,10 +462,14 @@ def _condition(field: Field, patch: int, side: int, keys: list[tuple[SideKey, ..
     t0, t1 = key_range(keys[patch][side], side)
     s_lo, s_hi = sorted(((seam.lo - t0) / (t1 - t0), (seam.hi - t0) / (t1 - t0)))
 
-    def normal(s: np.ndarray) -> np.ndarray:
-        return field.normal(t0 + np.asarray(s, float) * (t1 - t0))
+    def at(s: np.ndarray) -> np.ndarray:
+        return t0 + np.asarray(s, float) * (t1 - t0)
 
-    def free(s: np.ndarray) -> np.ndarray:
-        return field.free(t0 + np.asarray(s, float) * (t1 - t0))
-
-    return Condition(side, s_lo, s_hi, normal, free)
+    return Condition(
+        side,
+        s_lo,
+        s_hi,
+        lambda s: field.normal(at(s)),
+        lambda s: seam.sharp(at(s)),
+        lambda s: field.loose(at(s)),
+    )

@@ -21,6 +21,9 @@ from hullcad.surface.continuity import SideKey
 from hullcad.surface.curves import polycurve_spline, sample
 
 SPOKE_POINTS = 9
+#: points each value of the height field is interpolated from (a global thin-plate fit
+#: is cubic in the number of points)
+HEIGHT_NEIGHBOURS = 64
 
 
 @dataclass(frozen=True, eq=False)
@@ -85,7 +88,12 @@ class _Height:
         self.frame = vt  # rows: two in-plane axes, then the normal
         local = (points - self.origin) @ vt.T
         self.fit = RBFInterpolator(
-            local[:, :2], local[:, 2], kernel="thin_plate_spline", smoothing=0.0, degree=1
+            local[:, :2],
+            local[:, 2],
+            neighbors=min(HEIGHT_NEIGHBOURS, len(local)),
+            kernel="thin_plate_spline",
+            smoothing=0.0,
+            degree=1,
         )
 
     def flat(self, points: np.ndarray) -> np.ndarray:
