@@ -33,7 +33,7 @@ from hullcad.exchange import (
 from hullcad.network import Faces, Network, faces_of
 from hullcad.partition import Method, Partition, TriangleMode, partition
 from hullcad.surface.curves import SideCurves
-from hullcad.surface.patch import Patch, build_patches, snapped
+from hullcad.surface.patch import Patch, build_patches, singular_nodes, snapped
 
 #: the stages :func:`convert` reports, in order
 STAGES = ("faces", "partition", "surfaces", "sew", "check")
@@ -155,6 +155,7 @@ def _figures(network: Network, found: Faces, patches: list[Patch], sewn: SewResu
         "g1_smooth_max_deg": round(joints.g1_smooth_max, 3),
         "g1_smooth_p95_deg": round(joints.g1_smooth_p95, 3),
         "g1_sharp_min_deg": joints.g1_sharp_min,
+        "g1_singular_nodes": singular_nodes(patches, tol.mm_per_unit),
         "network_max_mm": tol.to_mm(float(distances.max())),
         "network_rms_mm": tol.to_mm(float(np.sqrt(np.mean(distances**2)))),
         "per_patch": [
@@ -164,6 +165,7 @@ def _figures(network: Network, found: Faces, patches: list[Patch], sewn: SewResu
                 "sides": p.region.side_count,
                 "interior_points": len(p.interior),
                 "network_max_mm": tol.to_mm(per_patch[p.name]),
+                "g1_field_max_deg": round(p.field_deg, 3),
                 "poles": [p.surface.NbUPoles(), p.surface.NbVPoles()],
             }
             for p in patches

@@ -1,8 +1,8 @@
 """``hullcad check``: our own IGES/STEP read back and measured, and files damaged on purpose.
 
-Our files are converted once per module. Their G1 is still being worked on, so only the G0
-and topology figures are asserted on them (and that the G1 figures are finite); a clean tiling
-of one smooth sheet checks the pass side of the gates.
+Our files are converted once per module, every fixture, and must pass the strict gate in
+both formats (the CI gate); a clean tiling of one smooth sheet checks the pass side of the
+gates on a shell we did not make.
 """
 
 from __future__ import annotations
@@ -38,7 +38,7 @@ from hullcad.surface.bspline import from_net, to_net
 ROOT = Path(__file__).resolve().parents[1]
 FIXTURES = ROOT / "fixtures"
 HULLS = ["series60_cb070"] + sorted(
-    p.stem for p in FIXTURES.glob("tiny*.hcn") if p.stem != "series60_cb070"
+    p.stem for p in FIXTURES.glob("*.hcn") if p.stem != "series60_cb070"
 )
 MOVE_MM = 0.05
 
@@ -221,13 +221,9 @@ def test_own_files_are_closed_where_they_should_be(
     assert report.tiny_edges == 0
     assert report.network_max_mm is not None and report.network_max_mm <= 0.5
     assert report.network_rms_mm is not None and report.network_rms_mm <= report.network_max_mm
-    # G1 is still being worked on: only finite, and the strict verdict consistent with it
-    assert math.isfinite(report.g1_smooth_max_deg)
-    assert math.isfinite(report.g1_smooth_p95_deg)
-    assert 0.0 <= report.g1_smooth_p95_deg <= report.g1_smooth_max_deg <= 180.0
+    assert 0.0 <= report.g1_smooth_p95_deg <= report.g1_smooth_max_deg <= 0.5
     assert report.g1_sharp_min_deg is None or math.isfinite(report.g1_sharp_min_deg)
-    assert report.passed == (not report.failures)
-    assert all(f.startswith("g1_smooth_max_deg") for f in report.failures)
+    assert report.passed, report.failures
 
 
 @pytest.mark.parametrize("name", HULLS)

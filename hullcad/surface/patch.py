@@ -424,6 +424,24 @@ def build_patches(partition: Partition, faces: Faces, tolerance: float) -> list[
     return out
 
 
+def singular_nodes(patches: list[Patch], mm_per_unit: float = 1.0) -> list[dict[str, object]]:
+    """The nodes where smooth seams meet and the network has no tangent plane (so no G1
+    there), once each: where (mm), the angle between the patches' corners, and how far
+    (mm, along the seam) the patches turn to each other."""
+    found: dict[tuple[float, ...], dict[str, object]] = {}
+    for patch in patches:
+        for s in patch.singular:
+            key = tuple(round(c * mm_per_unit, 3) for c in s.point)
+            best = found.get(key)
+            if best is None or float(best["angle_deg"]) < s.angle:  # type: ignore[arg-type]
+                found[key] = {
+                    "point_mm": list(key),
+                    "angle_deg": round(s.angle, 3),
+                    "reach_mm": round(s.reach * mm_per_unit, 3),
+                }
+    return [found[k] for k in sorted(found)]
+
+
 def _inside(seam: Seam, samples: int = 17) -> np.ndarray:
     """Curve parameters at even steps strictly inside a seam."""
     return seam.lo + (np.arange(samples) + 0.5) / samples * (seam.hi - seam.lo)

@@ -1,0 +1,163 @@
+"""Tangent continuity where patches share a smooth side, and folds found where they fold.
+
+Layouts whose patches meet along smooth sides (the Series 60 lines plan, the Wigley hull cut
+into blocks, a small grid network with every face its own patch) are converted, written as
+IGES and STEP and read back by ``hullcad check``: across every smooth shared side the two
+faces' normals must agree within 0.5 degrees, and the designer's points stay within 0.5 mm.
+A patch folded back over its neighbour must read as a large angle, not as a small one.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+from gridnet import GridSpec, grid_network
+
+from hullcad.check.seams import SeamReport, seams
+from hullcad.check.shell import CheckReport, check_file
+from hullcad.exchange import faces_from_surfaces, sew, write_iges, write_step
+from hullcad.network import Faces, Network, faces_of, read_network
+from hullcad.partition import Partition, partition
+from hullcad.partition.regions import region_of
+from hullcad.surface.bspline import from_net
+from hullcad.surface.curves import SideCurves
+from hullcad.surface.patch import Patch, build_patches, snapped
+
+FIXTURES = Path(__file__).resolve().parents[1] / "fixtures"
+G1_DEG = 0.5
+NETWORK_MM = 0.5
+
+
+@dataclass(frozen=True, eq=False)
+class Built:
+    """A network's patches, their own seam figures and the files' check reports."""
+
+    network: Network
+    faces: Faces
+    patches: list[Patch]
+    seams: SeamReport
+    reports: dict[str, CheckReport]
+    folder: Path
+
+
+def write_patches(patches: list[Patch], network: Network, folder: Path) -> dict[str, Path]:
+    """The patches sewn and written as IGES and STEP."""
+    tol = 1e-7 * float(np.linalg.norm(np.subtract(*network.bbox())))
+    shape = sew(faces_from_surfaces([p.surface for p in patches], tol), tol).shape
+    files = {"iges": folder / "hull.igs", "step": folder / "hull.stp"}
+    write_iges(shape, files["iges"], network.units)
+    write_step(shape, files["step"], network.units)
+    return files
+
+
+def build(network: Network, layout: Partition, faces: Faces, folder: Path) -> Built:
+    """Patches of a layout, their seams, and the strict check of both files."""
+    patches = build_patches(layout, faces, network.tolerances.from_mm(0.2))
+    joints = seams(faces, patches, SideCurves(snapped(faces.graph)))
+    files = write_patches(patches, network, folder)
+    reports = {kind: check_file(path, network) for kind, path in files.items()}
+    return Built(network, faces, patches, joints, reports, folder)
+
+
+def blocks(faces: Faces, xs: list[float], zs: list[float]) -> Partition:
+    """The faces grouped by which band of x and of z their centre falls in, each group one
+    region (the bands' limits must be curves of the network)."""
+    groups: dict[tuple[int, int], set[int]] = {}
+    for f in faces.faces:
+        centre = faces.graph.nodes[list(f.nodes)].mean(axis=0)
+        key = (int(np.searchsorted(xs, centre[0])), int(np.searchsorted(zs, centre[2])))
+        groups.setdefault(key, set()).add(f.id)
+    regions = tuple(region_of(faces, members) for members in groups.values())
+    assert all(r is not None for r in regions)
+    return Partition(regions, "blocks", len(faces.faces), 0.0)  # type: ignore[arg-type]
+
+
+@pytest.fixture(scope="module")
+def series60(tmp_path_factory: pytest.TempPathFactory) -> Built:
+    network = read_network(FIXTURES / "series60_cb070.hcn")
+    found = faces_of(network)
+    layout = partition(found, "exact")
+    return build(network, layout, found, tmp_path_factory.mktemp("series60"))
+
+
+@pytest.fixture(scope="module")
+def wigley(tmp_path_factory: pytest.TempPathFactory) -> Built:
+    network = read_network(FIXTURES / "wigley.hcn")
+    found = faces_of(network)
+    layout = blocks(found, [-20.0, 20.0], [-3.125])
+    return build(network, layout, found, tmp_path_factory.mktemp("wigley"))
+
+
+@pytest.fixture(scope="module")
+def grid(tmp_path_factory: pytest.TempPathFactory) -> Built:
+    network = grid_network(GridSpec(4, 3), samples=2)
+    found = faces_of(network)
+    layout = partition(found, "split")
+    return build(network, layout, found, tmp_path_factory.mktemp("grid"))
+
+
+CASES = ["series60", "wigley", "grid"]
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_patches_share_smooth_sides(case: str, request: pytest.FixtureRequest) -> None:
+    built: Built = request.getfixturevalue(case)
+    assert len(built.patches) > 1
+    assert len(built.seams.smooth_angles) > 0  # there are smooth shared sides to measure
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_g1_across_smooth_sides(case: str, request: pytest.FixtureRequest) -> None:
+    built: Built = request.getfixturevalue(case)
+    assert built.seams.g1_smooth_max <= G1_DEG
+    for kind, report in built.reports.items():
+        assert report.g1_smooth_max_deg <= G1_DEG, kind
+        assert report.passed, (kind, report.failures)
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_designers_points_on_the_surface(case: str, request: pytest.FixtureRequest) -> None:
+    built: Built = request.getfixturevalue(case)
+    for report in built.reports.values():
+        assert report.network_max_mm is not None and report.network_max_mm <= NETWORK_MM
+    for patch in built.patches:
+        assert built.network.tolerances.to_mm(patch.deviation) <= NETWORK_MM, patch.name
+
+
+def test_singular_nodes_are_where_the_network_has_no_tangent_plane(series60: Built) -> None:
+    """Series 60's stern profile meets station 0 and its stem meets station 10 at an angle:
+    the curves there span no one plane, so the patches meet at those nodes at an angle."""
+    nodes = {tuple(np.round(s.point, 6)): s.angle for p in series60.patches for s in p.singular}
+    assert nodes
+    graph = series60.faces.graph
+    for point, angle in nodes.items():
+        assert angle > G1_DEG
+        assert np.linalg.norm(graph.nodes - np.array(point), axis=1).min() < 1e-9
+
+
+def folded(patch: Patch, side: int) -> Patch:
+    """The patch with the interior poles next to one side mirrored through that side's
+    poles: it turns back over its neighbour there (its sides, and so the seam, unchanged)."""
+    poles = patch.net.poles.copy()
+    rows = slice(1, -1)
+    edge, inner = {0: ((rows, 0), (rows, 1)), 1: ((-1, rows), (-2, rows))}[side]
+    poles[inner] = 2 * poles[edge] - poles[inner]
+    net = patch.net.with_poles(poles)
+    return replace(patch, net=net, surface=from_net(net))
+
+
+def test_a_fold_is_a_large_angle(series60: Built, tmp_path: Path) -> None:
+    """region_2, the strip between two waterlines, folded at its side on WL3 (u = 1)."""
+    k = next(i for i, p in enumerate(series60.patches) if p.name == "region_2")
+    patches = list(series60.patches)
+    patches[k] = folded(patches[k], 1)
+    own = seams(series60.faces, patches, SideCurves(snapped(series60.faces.graph)))
+    assert own.g1_smooth_max > 90.0
+    for kind, path in write_patches(patches, series60.network, tmp_path).items():
+        report = check_file(path, series60.network)
+        assert report.max_gap_mm <= 1e-4, kind  # still closed: the fold is at the side
+        assert report.g1_smooth_max_deg > 90.0, kind
+        assert not report.passed
