@@ -52,6 +52,9 @@ def bench(name: str) -> dict[str, object]:
     row["patches"] = result.report["patches"]
     row["network_max_mm"] = round(result.report["network_max_mm"], 4)
     row["max_gap_mm"] = result.report["max_gap_mm"]
+    row["g1_smooth_max_deg"] = result.report["g1_smooth_max_deg"]
+    row["g1_smooth_p95_deg"] = result.report["g1_smooth_p95_deg"]
+    row["g1_singular_nodes"] = len(result.report["g1_singular_nodes"])
     return row
 
 
@@ -71,6 +74,8 @@ def main() -> None:
         "total_s",
         "peak_mb",
         "network_max_mm",
+        "g1_smooth_max_deg",
+        "g1_smooth_p95_deg",
     ]
     print_table("convert: seconds per stage and peak memory", keys, rows)
     save(args.json, {"rows": rows})
