@@ -2,10 +2,11 @@
 
 A patch starts as the Coons patch of its four side curves (:mod:`coons`), whose boundary
 iso-curves are exactly those curves. Its interior poles are fitted to the curves inside the
-region (:mod:`fit`), knots added where a point is missed, boundary poles held. Then, along
-every smooth side two patches share, one normal field is set from both first fits
-(:mod:`continuity`) and both are refitted with it as hard tangent-plane conditions, knots
-added along the side where a patch still turns away from the field: the shell is G1 there.
+region (:mod:`fit`, in rounds: :mod:`rounds`), knots added where a point is missed,
+boundary poles held. Then, along every smooth side two patches share, one normal field is
+set from both first fits (:mod:`continuity`) and both are refitted with it as tangent-plane
+conditions (:mod:`conditions`), knots added along the side where a patch still turns away
+from the field: the shell is G1 there.
 """
 
 from __future__ import annotations
@@ -20,34 +21,22 @@ from hullcad.network.faces import Faces
 from hullcad.network.graph import CurveGraph
 from hullcad.network.model import Network
 from hullcad.partition.model import Partition, Region, TriangleMode
-from hullcad.surface.bspline import SurfaceNet, from_net, greville
+from hullcad.surface.bspline import SurfaceNet, from_net
+from hullcad.surface.conditions import Condition, as_condition
 from hullcad.surface.continuity import (
-    ACROSS,
-    MIN_SINE,
-    Field,
     Seam,
     SideKey,
     Singular,
-    boundary_uv,
     find_seams,
     is_sharp,
-    key_range,
     normal_field,
     singular_ends,
 )
-from hullcad.surface.coons import coons
 from hullcad.surface.curves import SideCurves
-from hullcad.surface.fit import Planes, fit_interior
-from hullcad.surface.project import project
+from hullcad.surface.rounds import refit, start_fit
 from hullcad.surface.split import Quad, make_four, split_around_point
 
 SideRef = tuple[int, int, int]  # polycurve, first point, last point
-#: knot spans a patch gets at least in each direction
-MIN_SPANS = 4
-#: fit rounds: refit, reproject, add knots where points (or the field) are missed
-ROUNDS = 14
-#: a patch may turn its normal this far (degrees) from a seam's field: two patches, twice
-FIELD_DEG = 0.2
 #: samples of an interior curve's spline between two of its points, fitted like points
 CURVE_SAMPLES = 3
 #: the G1 angle the shell must keep across smooth seams (degrees)
@@ -55,12 +44,6 @@ G1_DEG = 0.5
 #: near a node where the network has no tangent plane, the part of the adjacent edge
 #: (this fraction of it) within which the two patches turn to each other
 SINGULAR_REACH = 0.02
-#: knot spans shorter than this (of the domain) are not split again
-MIN_SPAN = 1e-4
-#: how far along a side (of its length) a degenerate corner keeps it from following a field
-DEGENERATE_ZONE = 0.1
-#: samples per knot span measuring how a patch follows a seam's field
-FIELD_SAMPLES = 6
 
 
 @dataclass(frozen=True, eq=False)
@@ -160,206 +143,6 @@ def region_quads(
     return refs, split_around_point(curves, keys, inner, between, name)
 
 
-@dataclass(frozen=True, eq=False)
-class Fitted:
-    """A patch's surface, the parameters of its interior points and their distances."""
-
-    net: SurfaceNet
-    u: np.ndarray
-    v: np.ndarray
-    distance: np.ndarray
-
-    def deviation_of(self, count: int) -> float:
-        """The largest distance of the first ``count`` points (the network's own)."""
-        return float(self.distance[:count].max()) if count else 0.0
-
-
-@dataclass(frozen=True)
-class Condition:
-    """Part [lo, hi] of boundary ``side`` of a patch that must follow ``normal(s)``."""
-
-    side: int
-    lo: float
-    hi: float
-    normal: Callable[[np.ndarray], np.ndarray]
-    #: where the seam is a chine or knuckle line: no field there
-    sharp: Callable[[np.ndarray], np.ndarray]
-    #: where it is followed only as nearly as the patch can, not exactly: near a node where
-    #: the network has no tangent plane
-    loose: Callable[[np.ndarray], np.ndarray]
-
-
-def _insert(fitted: Fitted, direction: str, values: np.ndarray) -> Fitted:
-    """Knots at ``values`` added to the surface (which keeps its shape)."""
-    net = fitted.net
-    for t in np.unique(values):
-        net = net.insert(direction, float(t))
-    return replace(fitted, net=net)
-
-
-def _mid_spans(knots: np.ndarray, params: np.ndarray) -> np.ndarray:
-    """The middle of every knot span holding one of ``params``, unless the span is already
-    shorter than MIN_SPAN of the domain (refining further would not help)."""
-    values = np.unique(knots)
-    spans = np.unique(
-        np.clip(np.searchsorted(values, params, side="right") - 1, 0, len(values) - 2)
-    )
-    wide = values[spans + 1] - values[spans] > MIN_SPAN * (values[-1] - values[0])
-    spans = spans[wide]
-    return 0.5 * (values[spans] + values[spans + 1])
-
-
-def _at_least(fitted: Fitted, spans: int) -> Fitted:
-    """Split the longest knot spans until each direction has ``spans``."""
-    for direction in ("u", "v"):
-        while True:
-            knots = np.unique(fitted.net.uknots if direction == "u" else fitted.net.vknots)
-            if len(knots) - 1 >= spans:
-                break
-            k = int(np.argmax(np.diff(knots)))
-            fitted = _insert(fitted, direction, np.array([0.5 * (knots[k] + knots[k + 1])]))
-    return fitted
-
-
-def start_fit(curves: tuple, interior: np.ndarray) -> Fitted:
-    """The Coons patch of the four sides, with the interior points projected on it."""
-    net = coons(curves)
-    fitted = _at_least(Fitted(net, np.zeros(0), np.zeros(0), np.zeros(0)), MIN_SPANS)
-    proj = project(fitted.net, interior)
-    return replace(fitted, u=proj.u, v=proj.v, distance=proj.distance)
-
-
-def plane_conditions(
-    net: SurfaceNet, first: SurfaceNet, conditions: list[Condition]
-) -> Planes | None:
-    """Conditions along every side that has a seam to follow: at the Greville abscissae
-    and halfway between them, the derivative across the side near the first fit's; at the
-    Greville abscissae inside a seam (not where it is sharp, near a singular node or where
-    the patch's normal is ill defined), that derivative in the field's tangent plane."""
-    by_side: dict[int, list[Condition]] = {}
-    for c in conditions:
-        by_side.setdefault(c.side, []).append(c)
-    parts = []
-    for side, conds in sorted(by_side.items()):
-        along_u = ACROSS[side] == "v"
-        knots, degree = (net.uknots, net.udegree) if along_u else (net.vknots, net.vdegree)
-        g = greville(knots, degree)[1:-1]
-        s = np.concatenate([g, 0.5 * (g[1:] + g[:-1])])
-        hard = np.concatenate([np.ones(len(g), dtype=bool), np.zeros(len(g) - 1, dtype=bool)])
-        u, v = boundary_uv(side, s)
-        d = first.derivatives(u, v, 1)
-        target = d[0, 1] if along_u else d[1, 0]
-        normals = np.zeros((len(s), 3))
-        follow = np.zeros(len(s), dtype=bool)
-        exact = np.zeros(len(s), dtype=bool)
-        for c in conds:
-            on = (s > c.lo + 1e-9) & (s < c.hi - 1e-9)
-            on[on] = ~c.sharp(s[on])
-            normals[on] = c.normal(s[on])
-            follow |= on
-            exact[on] |= ~c.loose(s[on])
-        hard &= exact & ~_near_degenerate_corner(net, side, s)
-        along = d[1, 0] if along_u else d[0, 1]
-        target[follow] = _turned(target[follow], along[follow], normals[follow])
-        scale = np.linalg.norm(d[0, 1] if along_u else d[1, 0], axis=1)
-        parts.append((np.full(len(s), side), u, v, target, scale, hard, normals))
-    if not parts:
-        return None
-    return Planes(*(np.concatenate(arrays) for arrays in zip(*parts, strict=True)))
-
-
-def field_angles(net: SurfaceNet, c: Condition) -> tuple[np.ndarray, np.ndarray]:
-    """Boundary parameters along a condition's part and the angle (degrees) between the
-    patch's outward normal and the field there (a fold reads as up to 180)."""
-    knots = net.uknots if ACROSS[c.side] == "v" else net.vknots
-    values = np.unique(knots)
-    s = np.concatenate(
-        [
-            np.linspace(a, b, FIELD_SAMPLES, endpoint=False)[1:]
-            for a, b in zip(values[:-1], values[1:], strict=True)
-        ]
-    )
-    s = s[(s > c.lo) & (s < c.hi)]
-    s = s[~(c.sharp(s) | c.loose(s))]
-    if not len(s):
-        return s, s
-    s = s[~_near_degenerate_corner(net, c.side, s)]
-    u, v = boundary_uv(c.side, s)
-    cos = np.einsum("ij,ij->i", net.normals(u, v), c.normal(s))
-    return s, np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
-
-
-def _turned(cross: np.ndarray, along: np.ndarray, normals: np.ndarray) -> np.ndarray:
-    """Derivatives across a side turned about the side's tangent into the planes normal to
-    ``normals``: the same length and the same part along the side, still pointing into
-    the patch (a projection could point it out of it, folding the patch)."""
-    t = along / np.maximum(np.linalg.norm(along, axis=1, keepdims=True), 1e-300)
-    a = np.einsum("ij,ij->i", cross, t)
-    perp = cross - a[:, None] * t
-    w = np.cross(normals, t)
-    w /= np.maximum(np.linalg.norm(w, axis=1, keepdims=True), 1e-300)
-    w *= np.where(np.einsum("ij,ij->i", w, perp) < 0, -1.0, 1.0)[:, None]
-    return a[:, None] * t + np.linalg.norm(perp, axis=1)[:, None] * w
-
-
-def _near_degenerate_corner(net: SurfaceNet, side: int, s: np.ndarray) -> np.ndarray:
-    """Where along a side the patch is within DEGENERATE_ZONE of a corner whose two sides
-    meet at a sine below MIN_SINE (a triangle's straight corner, a cusp): its normal is
-    not defined well enough there to be asked to follow a field."""
-    out = np.zeros(len(s), dtype=bool)
-    for end in (0.0, 1.0):
-        u, v = boundary_uv(side, np.array([end]))
-        if _sine(net.derivatives(u, v, 1))[0] < MIN_SINE:
-            out |= np.abs(s - end) < DEGENERATE_ZONE
-    return out
-
-
-def _sine(d: np.ndarray) -> np.ndarray:
-    """Sine of the angle between the parameter lines, from first derivatives ``d``."""
-    size = np.linalg.norm(d[1, 0], axis=1) * np.linalg.norm(d[0, 1], axis=1)
-    return np.linalg.norm(np.cross(d[1, 0], d[0, 1]), axis=1) / np.maximum(size, 1e-300)
-
-
-def refit(
-    fitted: Fitted,
-    points: np.ndarray,
-    tolerance: float,
-    conditions: list[Condition],
-    rounds: int = ROUNDS,
-) -> tuple[Fitted, float]:
-    """Fit, reproject, and add knots where a point or the field is missed, for ``rounds``;
-    the worst angle to the field at the end."""
-    worst = 0.0
-    first = fitted.net
-    for _ in range(rounds):
-        planes = plane_conditions(fitted.net, first, conditions) if conditions else None
-        net = fit_interior(fitted.net, points, fitted.u, fitted.v, planes)
-        proj = project(net, points, start=(fitted.u, fitted.v)) if len(points) else None
-        fitted = replace(fitted, net=net)
-        if proj is not None:
-            fitted = replace(fitted, u=proj.u, v=proj.v, distance=proj.distance)
-        bad = fitted.distance > tolerance
-        add_u = [_mid_spans(net.uknots, fitted.u[bad])] if bad.any() else []
-        add_v = [_mid_spans(net.vknots, fitted.v[bad])] if bad.any() else []
-        worst = 0.0
-        for c in conditions:
-            s, angle = field_angles(net, c)
-            off = angle > FIELD_DEG
-            worst = max(worst, float(angle.max(initial=0.0)))
-            if off.any():
-                along = ACROSS[c.side] == "v"
-                (add_u if along else add_v).append(
-                    _mid_spans(net.uknots if along else net.vknots, s[off])
-                )
-        if not add_u and not add_v:
-            break
-        if add_u:
-            fitted = _insert(fitted, "u", np.concatenate(add_u))
-        if add_v:
-            fitted = _insert(fitted, "v", np.concatenate(add_v))
-    return fitted, worst
-
-
 def curve_sharpness(faces: Faces, sides: SideCurves) -> Callable[[Hashable], Callable]:
     """For a curve key, where along it the surface is sharp (a chine or knuckle line)."""
     g = faces.graph
@@ -410,7 +193,7 @@ def build_patches(partition: Partition, faces: Faces, tolerance: float) -> list[
         ends = singular_ends(seam, nets, keys, G1_DEG, _singular_reach(nodes))
         field = normal_field(seam, nets, keys, _reach(nodes), ends)
         for patch, side in pair:
-            conditions[patch].append(_condition(field, patch, side, keys))
+            conditions[patch].append(as_condition(field, patch, side, keys))
             odd[patch].extend(ends)
     out = []
     for k, ((name, region, refs, quad), fitted) in enumerate(zip(made, first, strict=True)):
@@ -472,22 +255,3 @@ def _singular_reach(nodes: np.ndarray) -> Callable[[float], float]:
         return SINGULAR_REACH * float(gaps[gaps > 0].min(initial=nodes[-1] - nodes[0]))
 
     return reach
-
-
-def _condition(field: Field, patch: int, side: int, keys: list[tuple[SideKey, ...]]) -> Condition:
-    """The field as a condition on one patch's side, in that side's own parameter."""
-    seam = field.seam
-    t0, t1 = key_range(keys[patch][side], side)
-    s_lo, s_hi = sorted(((seam.lo - t0) / (t1 - t0), (seam.hi - t0) / (t1 - t0)))
-
-    def at(s: np.ndarray) -> np.ndarray:
-        return t0 + np.asarray(s, float) * (t1 - t0)
-
-    return Condition(
-        side,
-        s_lo,
-        s_hi,
-        lambda s: field.normal(at(s)),
-        lambda s: seam.sharp(at(s)),
-        lambda s: field.loose(at(s)),
-    )
