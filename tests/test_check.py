@@ -72,10 +72,11 @@ def converted(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Converted |
 
 
 def written(converted: dict[str, Converted | str], name: str) -> Converted:
-    """The hull's files; the test is skipped, naming the error, when they could not be made."""
+    """The hull's files; the test fails, naming the error, when they could not be made (every
+    fixture must convert: this is the CI gate)."""
     files = converted[name]
     if isinstance(files, str):
-        pytest.skip(files)
+        pytest.fail(files)
     return files
 
 
