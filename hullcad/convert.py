@@ -38,12 +38,13 @@ from hullcad.exchange import (
 from hullcad.network import Faces, Network, faces_of
 from hullcad.partition import Method, Partition, TriangleMode, partition
 from hullcad.surface.curves import SideCurves
-from hullcad.surface.patch import Patch, build_patches, snapped
+from hullcad.surface.patch import Patch, build_patches, singular_nodes, snapped
 
 #: the stages :func:`convert` reports, in order
 STAGES = ("faces", "partition", "surfaces", "sew", "close", "check")
-#: patches must meet every interior network point this closely (mm); fits aim at a half
+#: patches must meet every interior network point this closely (mm); fits aim at FIT_AIM
 FIT_MM = 0.5
+FIT_AIM = 0.4
 
 
 @dataclass(frozen=True, eq=False)
@@ -120,7 +121,7 @@ def convert(
         "partition",
         lambda: partition(found, method, time_limit=time_limit, triangles=triangles, seed=seed),
     )
-    fit = tol.from_mm(FIT_MM) / 2
+    fit = tol.from_mm(FIT_MM) * FIT_AIM
     patches: list[Patch] = timed("surfaces", lambda: build_patches(layout, found, fit))
     sew_tol = sewing_tolerance(network)
 
@@ -184,6 +185,7 @@ def _figures(network: Network, found: Faces, patches: list[Patch], sewn: SewResu
         "g1_smooth_max_deg": round(joints.g1_smooth_max, 3),
         "g1_smooth_p95_deg": round(joints.g1_smooth_p95, 3),
         "g1_sharp_min_deg": joints.g1_sharp_min,
+        "g1_singular_nodes": singular_nodes(patches, tol.mm_per_unit),
         "network_max_mm": tol.to_mm(float(distances.max())),
         "network_rms_mm": tol.to_mm(float(np.sqrt(np.mean(distances**2)))),
         "per_patch": [
@@ -193,6 +195,7 @@ def _figures(network: Network, found: Faces, patches: list[Patch], sewn: SewResu
                 "sides": p.region.side_count,
                 "interior_points": len(p.interior),
                 "network_max_mm": tol.to_mm(per_patch[p.name]),
+                "g1_field_max_deg": round(p.field_deg, 3),
                 "poles": [p.surface.NbUPoles(), p.surface.NbVPoles()],
             }
             for p in patches

@@ -53,6 +53,9 @@ def bench(name: str, close: bool = False) -> dict[str, object]:
     row["patches"] = result.report["patches"]
     row["network_max_mm"] = round(result.report["network_max_mm"], 4)
     row["max_gap_mm"] = result.report["max_gap_mm"]
+    row["g1_smooth_max_deg"] = result.report["g1_smooth_max_deg"]
+    row["g1_smooth_p95_deg"] = result.report["g1_smooth_p95_deg"]
+    row["g1_singular_nodes"] = len(result.report["g1_singular_nodes"])
     if close:
         row["volume_m3"] = round(result.report["volume_m3"], 3)
         row["solid_valid"] = result.report["solid_valid"]
@@ -77,6 +80,8 @@ def main() -> None:
         "total_s",
         "peak_mb",
         "network_max_mm",
+        "g1_smooth_max_deg",
+        "g1_smooth_p95_deg",
         *(["volume_m3", "solid_valid", "solid_free_edges"] if args.close else []),
     ]
     print_table("convert: seconds per stage and peak memory", keys, rows)
