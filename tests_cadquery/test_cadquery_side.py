@@ -80,7 +80,9 @@ def test_cadquery_splits_the_hull_at_a_waterline(type_a: Handoff, draught: float
     # displacement at a draught: what lies below and above the waterline makes up the hull
     box = type_a.shape.BoundingBox()
     below = cq.Solid.makeBox(
-        box.xlen + 2, box.ylen + 2, draught - box.zmin + 1,
+        box.xlen + 2,
+        box.ylen + 2,
+        draught - box.zmin + 1,
         cq.Vector(box.xmin - 1, -1, box.zmin - 1),
     )
     under, over = type_a.shape.intersect(below), type_a.shape.cut(below)
