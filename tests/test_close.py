@@ -121,7 +121,6 @@ def test_closed_solid_is_valid_and_watertight(closed: dict[str, Conversion], nam
 
 #: hull surfaces that cross their caps today (the surfaces' overshoot, not the closing)
 OVERSHOOT = {
-    "type_a": "the lower patch dips 2 mm across the centre plane near the forefoot (x = 19.7)",
     "series60_cb070": "the lower patch folds 0.8 m past the FP at its foot and bulges 0.17 m "
     "below the base line amidships",
 }
