@@ -26,6 +26,7 @@ from OCP.TopAbs import TopAbs_FACE, TopAbs_REVERSED, TopAbs_SOLID
 from OCP.TopExp import TopExp_Explorer
 from OCP.TopoDS import TopoDS, TopoDS_Shape
 
+from hullcad.check.shell import inspect_file
 from hullcad.convert import FIT_MM, Conversion, convert, write
 from hullcad.exchange import (
     CloseError,
@@ -42,11 +43,13 @@ from hullcad.network import Network, Polycurve, read_network, write_network
 
 ROOT = Path(__file__).resolve().parents[1]
 FIXTURES = ROOT / "fixtures"
-HULLS = ["type_a", "wigley", "series60_cb070"]
+HULLS = ["type_a", "type_b", "type_c", "wigley", "series60_cb070"]
 CAPS = {"deck", "bottom", "transom", "bow", "centre_plane"}
 #: the caps each hull must get (at least)
 EXPECTED_CAPS = {
     "type_a": {"deck", "transom", "centre_plane"},
+    "type_b": {"deck", "centre_plane"},
+    "type_c": {"deck", "transom", "bow", "centre_plane"},
     "wigley": {"deck", "centre_plane"},
     "series60_cb070": {"deck", "transom", "bow", "centre_plane"},
 }
@@ -323,3 +326,19 @@ def test_cli_close_of_a_starboard_half_is_one_line(tmp_path: Path) -> None:
     assert run.stderr.count("\n") == 1 and "starboard.hcn" in run.stderr
     assert "y < 0" in run.stderr
     assert not (tmp_path / "out.igs").exists()
+
+
+@pytest.mark.parametrize("kind", ["stp", "igs"])
+@pytest.mark.parametrize("name", WRITTEN)
+def test_check_passes_the_closed_hull_with_its_network(
+    closed: dict[str, Conversion], files: dict[str, dict[str, Path]], name: str, kind: str
+) -> None:
+    # the caps meet the hull at a designed angle: with the network, check tells them from
+    # its surface (no network point off the open boundary lies on a cap) and counts their
+    # joins with the sharp edges, so the smooth-side gate judges the hull's own seams only
+    report = inspect_file(files[name][kind], closed[name].network).measures
+    assert report["faces"] == len(closed[name].names)
+    assert report["free_edges_open_boundary"] == 0 == report["free_edges_gaps"]
+    assert report["g1_smooth_max_deg"] <= 0.5
+    assert report["g1_sharp_min_deg"] is not None and report["g1_sharp_min_deg"] > 0
+    assert report["network_max_mm"] <= FIT_MM

@@ -29,9 +29,8 @@ pyiges = pytest.importorskip("pyiges")
 
 ROOT = Path(__file__).resolve().parents[1]
 FIXTURES = ROOT / "fixtures"
-HULLS = ["series60_cb070"] + sorted(
-    p.stem for p in FIXTURES.glob("tiny*.hcn") if p.stem != "series60_cb070"
-)
+#: every fixture: gmsh must mesh each one's STEP and IGES without cracks
+HULLS = sorted(p.stem for p in FIXTURES.glob("*.hcn"))
 #: open-boundary curves are sampled this densely (mm) for the gmsh comparison
 SAMPLE_MM = 1.0
 #: mesh nodes on the open boundary are within this of the sampled curves (mm)

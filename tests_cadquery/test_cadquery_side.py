@@ -91,24 +91,26 @@ def test_cadquery_splits_the_hull_at_a_waterline(type_a: Handoff, draught: float
     assert volume(under) + volume(over) == pytest.approx(volume(type_a.shape), rel=1e-6)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="the Series 60 lower patch folds past the FP, the base line and the centre plane "
-    "(it reaches x = 100.8 m, z = -0.17 m, y = -0.06 m), so booleans on the closed solid fail",
-)
 def test_cadquery_cuts_the_series60_at_its_draught() -> None:
     hull = run_hullcad(FIXTURES / "series60_cb070.hcn", close=True, mirror=True)
-    box = hull.shape.BoundingBox()
-    breadth = box.ymax - box.ymin
+    # length and breadth from the deck's outline (the sheer: Series 60 is wall-sided
+    # amidships), not from the solid's box, which the surfaces' slight overshoot enlarges
+    deck = cq.Compound.makeCompound(hull.named("deck") + hull.named("deck_stbd"))
+    outline = deck.BoundingBox()
+    length, breadth = outline.xlen, outline.ylen
     draught = breadth / BREADTH_OVER_DRAUGHT
+    box = hull.shape.BoundingBox()
     # from below the keel (a box face on the flat bottom would make the boolean fail)
     below = cq.Solid.makeBox(
-        box.xlen + 2, breadth + 2, draught + 1, cq.Vector(box.xmin - 1, box.ymin - 1, box.zmin - 1)
+        box.xlen + 2,
+        box.ylen + 2,
+        draught - box.zmin + 1,
+        cq.Vector(box.xmin - 1, box.ymin - 1, box.zmin - 1),
     )
     displaced = hull.shape.intersect(below)
     assert displaced.isValid()
-    cb = volume(displaced) / (box.xlen * breadth * draught)
-    assert cb == pytest.approx(CB, rel=0.02)
+    cb = volume(displaced) / (length * breadth * draught)
+    assert cb == pytest.approx(CB, rel=0.01)
 
 
 def test_a_brep_made_beforehand_loads_with_its_names(tmp_path: Path, type_a: Handoff) -> None:

@@ -68,6 +68,9 @@ ALONGSIDE_MM = 1.0
 SHARP_DEG = 20.0
 #: with a network, a shell edge this close to (and along) a network edge lies on it
 ON_NETWORK_MM = 0.01
+#: with a network, a face this close to one of its points off the open boundary is part of
+#: the designed surface (convert's fit tolerance); other faces (caps) meet it at a designed angle
+TOUCH_MM = 0.5
 #: edges shorter than this are tiny
 TINY_MM = 0.01
 #: faces with 2 * area / perimeter below this are narrow
@@ -265,6 +268,8 @@ class NetworkCurves:
     sharp: tuple[bool, ...]
     boundary: CurveIndex | None
     points: np.ndarray
+    #: which of ``points`` lie off the open boundary (inside the designed surface)
+    inner: np.ndarray
 
 
 def network_curves(network: Network) -> NetworkCurves:
@@ -282,7 +287,21 @@ def network_curves(network: Network) -> NetworkCurves:
     boundary = curve_index([pieces[e] for e in on_boundary]) if on_boundary else None
     points = np.vstack([np.asarray(pc.points, float) for pc in network.polycurves]) * mm
     sharp = tuple(is_sharp(found, e.id) for e in graph.edges)
-    return NetworkCurves(found, curve_index(pieces), sharp, boundary, points)
+    return NetworkCurves(
+        found, curve_index(pieces), sharp, boundary, points, _off(boundary, points)
+    )
+
+
+def _off(boundary: CurveIndex | None, points: np.ndarray) -> np.ndarray:
+    """Which points lie farther than BOUNDARY_MM from the open-boundary curves."""
+    off = np.ones(len(points), bool)
+    if boundary is None:
+        return off
+    # a sample farther than the spacing plus the tolerance proves the point off the curves
+    sampled = boundary.tree.query(points)[0]
+    for i in np.flatnonzero(sampled <= boundary.spacing.max() + BOUNDARY_MM):
+        off[i] = nearest(boundary, points[i])[0] > BOUNDARY_MM
+    return off
 
 
 def _as_network(network: Network | str | os.PathLike[str] | None) -> Network | None:
@@ -515,8 +534,11 @@ class FaceLocator:
         return float(best)
 
 
-def network_distances(faces: list[TopoDS_Face], points: np.ndarray) -> np.ndarray:
-    """Distance (mm) of each point to the nearest face, located on the faces' surfaces.
+def network_distances(
+    faces: list[TopoDS_Face], points: np.ndarray, inner: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """Distance (mm) of each point to the nearest face, located on the faces' surfaces, and
+    per face whether one of the ``inner`` points lies on it (within TOUCH_MM).
 
     Every point is projected onto every face that could be nearest (its nearest grid sample
     within the face's grid step of the best distance so far) by vectorised local steps from
@@ -528,26 +550,36 @@ def network_distances(faces: list[TopoDS_Face], points: np.ndarray) -> np.ndarra
     steps = np.array([step for _, step in grids])
     surfaces = [_bspline(f) for f in faces]
     best = np.full(len(points), np.inf)
+    inner = np.ones(len(points), bool) if inner is None else inner
+    touched = np.zeros(len(faces), bool)
     for k in np.argsort(near.min(axis=1)):
         todo = np.flatnonzero(near[k] - steps[k] <= best)
         if len(todo):
             dist = project_points(to_net(surfaces[k]), points[todo]).distance
             best[todo] = np.minimum(best[todo], dist)
+            touched[k] = bool(np.any(inner[todo] & (dist <= TOUCH_MM)))
     locators: dict[int, FaceLocator] = {}
     for i in np.flatnonzero(best > RECHECK_MM):
         for k in np.flatnonzero(near[:, i] - steps <= best[i]):
             locator = locators.setdefault(int(k), FaceLocator(surfaces[k]))
             best[i] = min(best[i], locator.distance(points[i]))
-    return best
+    return best, touched
 
 
 def _g1(
-    shared: list[tuple[TopoDS_Edge, list[int], Across]], net: NetworkCurves | None
+    shared: list[tuple[TopoDS_Edge, list[int], Across]],
+    net: NetworkCurves | None,
+    hull: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Normal angles across smooth edges and across chines and knuckles."""
+    """Normal angles across smooth edges and across chines, knuckles and the joins of the
+    network's surface (faces marked in ``hull``) to faces beyond it, such as closing caps."""
     smooth: list[float] = []
     sharp: list[float] = []
-    for _, _, acr in shared:
+    for _, fs, acr in shared:
+        # a network whose points touch no face says nothing about which faces are its own
+        if hull is not None and hull.any() and not hull[fs].all():
+            sharp.extend(acr.angles.tolist())
+            continue
         if net is None:
             typical = float(np.median(acr.angles)) if len(acr.angles) else 0.0
             (sharp if typical > SHARP_DEG else smooth).extend(acr.angles.tolist())
@@ -600,9 +632,11 @@ def inspect_shape(
     gaps = [float(acr.gaps.max(initial=0.0)) for _, _, acr in shared]
     gaps += [f.gap for f in loose if f.kind == "gap"]
     gap_count = sum(f.kind == "gap" for f in loose)
-    smooth, sharp = _g1(shared, net)
+    distances, hull = (
+        network_distances(faces, net.points, net.inner) if net is not None else (None, None)
+    )
+    smooth, sharp = _g1(shared, net, hull)
     flaws = [_face_flaws(f) for f in faces]
-    distances = network_distances(faces, net.points) if net is not None else None
     measures: dict[str, Any] = {
         "faces": len(faces),
         "free_edges_open_boundary": len(free) - gap_count,
