@@ -20,6 +20,8 @@ import numpy as np
 import pytest
 import sections
 from OCP.BRep import BRep_Tool
+from OCP.BRepAlgoAPI import BRepAlgoAPI_Common
+from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox
 from OCP.collections import IndexedMap_TopoDS_Shape_TopTools_ShapeMapHasher as ShapeMap
 from OCP.gp import gp_Pnt, gp_Vec
 from OCP.TopAbs import TopAbs_FACE, TopAbs_REVERSED, TopAbs_SOLID
@@ -43,11 +45,12 @@ from hullcad.network import Network, Polycurve, read_network, write_network
 
 ROOT = Path(__file__).resolve().parents[1]
 FIXTURES = ROOT / "fixtures"
-HULLS = ["type_a", "type_b", "type_c", "wigley", "series60_cb070"]
+HULLS = ["type_a", "type_a_plus", "type_b", "type_c", "wigley", "series60_cb070"]
 CAPS = {"deck", "bottom", "transom", "bow", "centre_plane"}
 #: the caps each hull must get (at least)
 EXPECTED_CAPS = {
     "type_a": {"deck", "transom", "centre_plane"},
+    "type_a_plus": {"deck", "transom", "centre_plane"},
     "type_b": {"deck", "centre_plane"},
     "type_c": {"deck", "transom", "bow", "centre_plane"},
     "wigley": {"deck", "centre_plane"},
@@ -188,6 +191,23 @@ def test_series60_sections_give_its_block_coefficient(closed: dict[str, Conversi
     draught = breadth / 2.5  # the Series 60 parent's B/T (see the fixture's header)
     half = sections.volume(network, z_top=low[2] + draught)
     assert 2 * half / (length * breadth * draught) == pytest.approx(0.70, abs=0.005)
+
+
+def test_series60_solid_has_its_block_coefficient(closed: dict[str, Conversion]) -> None:
+    # the surface reproduces the hull: the closed solid cut at the design waterline by an
+    # OCCT boolean (which also proves the solid fit for booleans) has the published Cb
+    result = closed["series60_cb070"]
+    low, high = result.network.bbox()
+    length, breadth = high[0] - low[0], 2 * high[1]
+    draught = breadth / 2.5
+    half_breadth = float(high[1])
+    below = BRepPrimAPI_MakeBox(
+        gp_Pnt(low[0] - 1, -1, low[2] - 1), gp_Pnt(high[0] + 1, half_breadth + 1, draught)
+    ).Shape()
+    common = BRepAlgoAPI_Common(result.shape, below)
+    assert common.IsDone() and check_valid(common.Shape())
+    displaced = 2 * shell_volume(common.Shape())
+    assert displaced / (length * breadth * draught) == pytest.approx(0.70, rel=0.01)
 
 
 @pytest.mark.parametrize("name", HULLS)
