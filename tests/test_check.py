@@ -28,7 +28,14 @@ from OCP.gp import gp_Pnt, gp_Trsf, gp_Vec
 from OCP.TopAbs import TopAbs_REVERSED
 from OCP.TopoDS import TopoDS_Compound, TopoDS_Face, TopoDS_Shape
 
-from hullcad.check.shell import FIELDS, GATES, CheckReport, check_file, gate_failures
+from hullcad.check.shell import (
+    FIELDS,
+    GATES,
+    CheckReport,
+    check_file,
+    gate_failures,
+    inspect_file,
+)
 from hullcad.convert import convert, write
 from hullcad.errors import HullcadError
 from hullcad.exchange import ExchangeError, faces_from_surfaces, faces_of, read_shape, write_step
@@ -134,16 +141,19 @@ def bent(face: TopoDS_Face, fraction: float) -> TopoDS_Face:
     return BRepBuilderAPI_MakeFace(from_net(replace(net, poles=poles)), 1e-6).Face()
 
 
-def shared_face(path: Path) -> int:
-    """The index of a face with the most neighbours (the middle one of a strip)."""
-    from hullcad.check.shell import inspect_file
-
+def shared_edges(path: Path) -> list[int]:
+    """How many shared edges each face of the file has."""
     count = [0] * len(read_faces(path))
     for edge in inspect_file(path).edges:
         if edge.kind == "shared":
             for f in edge.faces:
                 count[f] += 1
-    return int(np.argmax(count))
+    return count
+
+
+def shared_face(path: Path) -> int:
+    """The index of a face with the most neighbours (the middle one of a strip)."""
+    return int(np.argmax(shared_edges(path)))
 
 
 def sheet_tiling(n: int = 3) -> list[Geom_BSplineSurface]:
@@ -309,6 +319,40 @@ def test_bent_patch_breaks_g1(converted: dict[str, Converted | str], tmp_path: P
     assert report.max_gap_mm <= 1e-4
     assert report.g1_smooth_max_deg > 0.5
     assert not report.passed
+
+
+def test_mirrored_closed_hull_passes_and_a_bent_starboard_patch_fails(tmp_path: Path) -> None:
+    # a file with both halves and caps: the network (port only) is mirrored for the check,
+    # caps and the centre-plane join count as designed corners, and a starboard seam is
+    # still judged smooth where the network's mirror image says so
+    network = read_network(FIXTURES / "series60_cb070.hcn")
+    step = tmp_path / "both.stp"
+    write(convert(network, mirror=True, close=True), step=step)
+    report = check_file(step, network)
+    assert report.passed, report.failures
+    assert report.free_edges_open_boundary == 0 == report.free_edges_gaps
+    faces = read_faces(step)
+    count = shared_edges(step)
+    starboard = [
+        k
+        for k, f in enumerate(faces)
+        if isinstance(BRep_Tool.Surface_s(f), Geom_BSplineSurface) and _centre(f)[1] < 0
+    ]
+    k = max(starboard, key=count.__getitem__)
+    faces[k] = bent(faces[k], 0.03)
+    path = tmp_path / "bent.stp"
+    write_step(compound(faces), path, "MM")
+    bent_report = check_file(path, network)
+    assert bent_report.max_gap_mm <= 1e-4
+    assert bent_report.g1_smooth_max_deg > 0.5 and not bent_report.passed
+
+
+def _centre(face: TopoDS_Face) -> np.ndarray:
+    """The point at the middle of the face's parameter range (mm)."""
+    s = BRepAdaptor_Surface(face)
+    u = 0.5 * (s.FirstUParameter() + s.LastUParameter())
+    v = 0.5 * (s.FirstVParameter() + s.LastVParameter())
+    return np.array(s.Value(u, v).Coord())
 
 
 def test_truncated_file_is_an_exchange_error(converted: dict[str, Converted | str], tmp_path: Path):

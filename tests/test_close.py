@@ -28,7 +28,7 @@ from OCP.TopAbs import TopAbs_FACE, TopAbs_REVERSED, TopAbs_SOLID
 from OCP.TopExp import TopExp_Explorer
 from OCP.TopoDS import TopoDS, TopoDS_Shape
 
-from hullcad.check.shell import inspect_file
+from hullcad.check.shell import Inspection, gate_failures, inspect_file
 from hullcad.convert import FIT_MM, Conversion, convert, write
 from hullcad.exchange import (
     CloseError,
@@ -356,9 +356,34 @@ def test_check_passes_the_closed_hull_with_its_network(
     # the caps meet the hull at a designed angle: with the network, check tells them from
     # its surface (no network point off the open boundary lies on a cap) and counts their
     # joins with the sharp edges, so the smooth-side gate judges the hull's own seams only
-    report = inspect_file(files[name][kind], closed[name].network).measures
+    inspection = inspect_file(files[name][kind], closed[name].network)
+    report = inspection.measures
     assert report["faces"] == len(closed[name].names)
     assert report["free_edges_open_boundary"] == 0 == report["free_edges_gaps"]
-    assert report["g1_smooth_max_deg"] <= 0.5
-    assert report["g1_sharp_min_deg"] is not None and report["g1_sharp_min_deg"] > 0
+    assert gate_failures(report, "strict") == []
     assert report["network_max_mm"] <= FIT_MM
+    # the joins of hull and caps are there, among the sharp edges, at their real angles
+    assert report["g1_sharp_min_deg"] is not None
+    joins = _sharp_angles(inspection)
+    assert len(joins) and max(joins) > 45.0
+
+
+def _sharp_angles(inspection: Inspection) -> list[float]:
+    """Largest normal angle along each shared edge the check did not count as smooth."""
+    smooth_max = inspection.measures["g1_smooth_max_deg"]
+    return [
+        float(f.angles.max())
+        for f in inspection.edges
+        if f.kind == "shared" and len(f.angles) and f.angles.max() > smooth_max
+    ]
+
+
+def test_check_passes_the_mirrored_closed_hull(tmp_path: Path) -> None:
+    # the starboard half holds no network point: its chines and cap joins are told by their
+    # angles, its smooth seams still judged smooth
+    network = read_network(FIXTURES / "type_a.hcn")
+    step = tmp_path / "both.stp"
+    write(convert(network, close=True, mirror=True), step=step)
+    report = inspect_file(step, network).measures
+    assert gate_failures(report, "strict") == []
+    assert report["free_edges_open_boundary"] == 0 == report["free_edges_gaps"]

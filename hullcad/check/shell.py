@@ -40,11 +40,13 @@ from OCP.GCPnts import GCPnts_AbscissaPoint
 from OCP.Geom import Geom_BSplineSurface, Geom_Curve, Geom_RectangularTrimmedSurface
 from OCP.GeomAPI import GeomAPI_ProjectPointOnCurve, GeomAPI_ProjectPointOnSurf
 from OCP.GeomConvert import GeomConvert
-from OCP.gp import gp_Pnt, gp_Trsf
+from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt, gp_Trsf
 from OCP.GProp import GProp_GProps
 from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_REVERSED
 from OCP.TopExp import TopExp
 from OCP.TopoDS import TopoDS, TopoDS_Edge, TopoDS_Face, TopoDS_Iterator, TopoDS_Shape
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
 from hullcad.exchange import faces_of, read_shape, sew
@@ -261,19 +263,27 @@ def nearest(index: CurveIndex, point: np.ndarray, exclude: int = -1) -> tuple[fl
 
 @dataclass(frozen=True, eq=False)
 class NetworkCurves:
-    """A network in mm for the checks: its faces, edge and open-boundary curves, its points."""
+    """A network in mm for the checks: its faces, edge and open-boundary curves, its points,
+    and where the designed surface ends (its half's boundary, mirrored with it)."""
 
     faces: Faces
     edges: CurveIndex
     sharp: tuple[bool, ...]
     boundary: CurveIndex | None
     points: np.ndarray
-    #: which of ``points`` lie off the open boundary (inside the designed surface)
+    #: which of ``points`` lie off the half network's open boundary
     inner: np.ndarray
+    #: which half each point belongs to: 0 the network's, 1 its mirror image
+    half: np.ndarray
+    rim: CurveIndex | None
+    #: a point this close to the open boundary (mm) is on it: node points are only
+    #: within the network's point tolerance of the snapped curves
+    near_mm: float
 
 
 def network_curves(network: Network) -> NetworkCurves:
-    """The side curve of every network edge and of its open boundary, scaled to mm."""
+    """The side curve of every network edge and of its open boundary, scaled to mm; which
+    network points lie off the open boundary."""
     found = network_faces(network)
     graph = found.graph
     sides = SideCurves(snapped(graph))
@@ -287,21 +297,54 @@ def network_curves(network: Network) -> NetworkCurves:
     boundary = curve_index([pieces[e] for e in on_boundary]) if on_boundary else None
     points = np.vstack([np.asarray(pc.points, float) for pc in network.polycurves]) * mm
     sharp = tuple(is_sharp(found, e.id) for e in graph.edges)
+    near_mm = max(BOUNDARY_MM, network.tolerances.to_mm(network.tolerances.point))
+    inner = ~on_curves(boundary, points, near_mm)
+    half = np.zeros(len(points), int)
+    index = curve_index(pieces)
+    return NetworkCurves(found, index, sharp, boundary, points, inner, half, boundary, near_mm)
+
+
+def mirrored(net: NetworkCurves) -> NetworkCurves:
+    """The network with its mirror image in the centre plane y = 0, for a file holding both
+    halves: the curves in the centre plane are then no longer on the open boundary."""
+    plane = gp_Ax2(gp_Pnt(0.0, 0.0, 0.0), gp_Dir(0.0, 1.0, 0.0))
+
+    def image(piece: tuple[Geom_Curve, float, float]) -> tuple[Geom_Curve, float, float]:
+        curve = piece[0].Copy()
+        curve.Mirror(plane)
+        return curve, piece[1], piece[2]
+
+    def both(pieces: Sequence[tuple[Geom_Curve, float, float]]) -> CurveIndex | None:
+        return curve_index([*pieces, *map(image, pieces)]) if pieces else None
+
+    def off_centre(index: CurveIndex) -> list[tuple[Geom_Curve, float, float]]:
+        off = np.zeros(len(index.pieces), bool)
+        np.logical_or.at(off, index.owner, np.abs(index.tree.data[:, 1]) > net.near_mm)
+        return [p for p, keep in zip(index.pieces, off, strict=True) if keep]
+
     return NetworkCurves(
-        found, curve_index(pieces), sharp, boundary, points, _off(boundary, points)
+        net.faces,
+        both(net.edges.pieces) or net.edges,
+        net.sharp + net.sharp,
+        both(off_centre(net.boundary)) if net.boundary is not None else None,
+        np.vstack([net.points, net.points * np.array([1.0, -1.0, 1.0])]),
+        np.concatenate([net.inner, net.inner]),
+        np.concatenate([net.half, net.half + 1]),
+        both(net.rim.pieces) if net.rim is not None else None,
+        net.near_mm,
     )
 
 
-def _off(boundary: CurveIndex | None, points: np.ndarray) -> np.ndarray:
-    """Which points lie farther than BOUNDARY_MM from the open-boundary curves."""
-    off = np.ones(len(points), bool)
-    if boundary is None:
-        return off
-    # a sample farther than the spacing plus the tolerance proves the point off the curves
-    sampled = boundary.tree.query(points)[0]
-    for i in np.flatnonzero(sampled <= boundary.spacing.max() + BOUNDARY_MM):
-        off[i] = nearest(boundary, points[i])[0] > BOUNDARY_MM
-    return off
+def on_curves(index: CurveIndex | None, points: np.ndarray, within: float) -> np.ndarray:
+    """Which points lie within ``within`` (mm) of the indexed curves."""
+    on = np.zeros(len(points), bool)
+    if index is None or not len(points):
+        return on
+    # a sample farther than the spacing plus the tolerance proves a point off the curves
+    sampled = index.tree.query(points)[0]
+    for i in np.flatnonzero(sampled <= index.spacing.max() + within):
+        on[i] = nearest(index, points[i])[0] <= within
+    return on
 
 
 def _as_network(network: Network | str | os.PathLike[str] | None) -> Network | None:
@@ -535,10 +578,10 @@ class FaceLocator:
 
 
 def network_distances(
-    faces: list[TopoDS_Face], points: np.ndarray, inner: np.ndarray | None = None
+    faces: list[TopoDS_Face], points: np.ndarray, group: np.ndarray | None = None
 ) -> tuple[np.ndarray, np.ndarray]:
     """Distance (mm) of each point to the nearest face, located on the faces' surfaces, and
-    per face whether one of the ``inner`` points lies on it (within TOUCH_MM).
+    per face and group whether a point of that ``group`` (-1: none) lies on it (TOUCH_MM).
 
     Every point is projected onto every face that could be nearest (its nearest grid sample
     within the face's grid step of the best distance so far) by vectorised local steps from
@@ -550,14 +593,15 @@ def network_distances(
     steps = np.array([step for _, step in grids])
     surfaces = [_bspline(f) for f in faces]
     best = np.full(len(points), np.inf)
-    inner = np.ones(len(points), bool) if inner is None else inner
-    touched = np.zeros(len(faces), bool)
+    group = np.zeros(len(points), int) if group is None else group
+    touched = np.zeros((len(faces), max(int(group.max(initial=-1)) + 1, 1)), bool)
     for k in np.argsort(near.min(axis=1)):
         todo = np.flatnonzero(near[k] - steps[k] <= best)
         if len(todo):
             dist = project_points(to_net(surfaces[k]), points[todo]).distance
             best[todo] = np.minimum(best[todo], dist)
-            touched[k] = bool(np.any(inner[todo] & (dist <= TOUCH_MM)))
+            on = todo[(dist <= TOUCH_MM) & (group[todo] >= 0)]
+            touched[k, group[on]] = True
     locators: dict[int, FaceLocator] = {}
     for i in np.flatnonzero(best > RECHECK_MM):
         for k in np.flatnonzero(near[:, i] - steps <= best[i]):
@@ -566,21 +610,58 @@ def network_distances(
     return best, touched
 
 
+def _holds_both_halves(shape: TopoDS_Shape, net: NetworkCurves) -> bool:
+    """Whether the shell reaches across the centre plane as far as the half network spans
+    it: a file with the mirror image too (``--mirror``)."""
+    box = Bnd_Box()
+    BRepBndLib.Add_s(shape, box)
+    half_breadth = float(net.points[:, 1].max())
+    return net.points[:, 1].min() >= -net.near_mm and -box.CornerMin().Y() > 0.5 * half_breadth
+
+
+def _network_surface(
+    count: int,
+    shared: list[tuple[TopoDS_Edge, list[int], Across]],
+    touched: np.ndarray,
+    net: NetworkCurves,
+) -> np.ndarray | None:
+    """Which half of the network's surface each face belongs to (0, 1 its mirror image, -1
+    neither: caps): a face a point of that half off its open boundary lies on, and the faces
+    joined to it across edges off that boundary (a cut region's quads). None when no point
+    lies on any face (then the network says nothing about the faces)."""
+    if not touched.any():
+        return None
+    rows, cols = [], []
+    for _, fs, acr in shared:
+        inside = acr.points[1:-1] if len(acr.points) > 2 else acr.points
+        if not on_curves(net.rim, inside, net.near_mm).all():
+            rows.append(fs[0])
+            cols.append(fs[1])
+    joins = coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(count, count))
+    _, component = connected_components(joins, directed=False)
+    half = np.full(count, -1)
+    for h in range(touched.shape[1] - 1, -1, -1):  # the network's own half wins a tie
+        half[np.isin(component, component[touched[:, h]])] = h
+    return half
+
+
 def _g1(
     shared: list[tuple[TopoDS_Edge, list[int], Across]],
     net: NetworkCurves | None,
-    hull: np.ndarray | None = None,
+    half: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Normal angles across smooth edges and across chines, knuckles and the joins of the
-    network's surface (faces marked in ``hull``) to faces beyond it, such as closing caps."""
+    """Normal angles across smooth edges and across chines and knuckles. Within one half
+    of the network's surface (``half``) the network says which edges are chines; where it
+    meets its mirror image or other faces (caps) the corner is designed; between other
+    faces an edge is sharp where its normals turn by more than SHARP_DEG along most of it."""
     smooth: list[float] = []
     sharp: list[float] = []
     for _, fs, acr in shared:
-        # a network whose points touch no face says nothing about which faces are its own
-        if hull is not None and hull.any() and not hull[fs].all():
+        a, b = half[fs] if half is not None else (0, 0)
+        if a != b:
             sharp.extend(acr.angles.tolist())
             continue
-        if net is None:
+        if net is None or a < 0:
             typical = float(np.median(acr.angles)) if len(acr.angles) else 0.0
             (sharp if typical > SHARP_DEG else smooth).extend(acr.angles.tolist())
             continue
@@ -617,6 +698,8 @@ def inspect_shape(
     faces = faces_of(sewn.shape)
     uses = _edge_uses(sewn.shape, faces)
     diagonal = _diagonal(sewn.shape)
+    if net is not None and _holds_both_halves(sewn.shape, net):
+        net = mirrored(net)
     shared: list[tuple[TopoDS_Edge, list[int], Across]] = []
     findings: list[EdgeFinding] = []
     free = [(e, fs) for e, fs in uses if len(fs) == 1]
@@ -632,10 +715,12 @@ def inspect_shape(
     gaps = [float(acr.gaps.max(initial=0.0)) for _, _, acr in shared]
     gaps += [f.gap for f in loose if f.kind == "gap"]
     gap_count = sum(f.kind == "gap" for f in loose)
-    distances, hull = (
-        network_distances(faces, net.points, net.inner) if net is not None else (None, None)
-    )
-    smooth, sharp = _g1(shared, net, hull)
+    distances, half = None, None
+    if net is not None:
+        group = np.where(net.inner, net.half, -1)
+        distances, touched = network_distances(faces, net.points, group)
+        half = _network_surface(len(faces), shared, touched, net)
+    smooth, sharp = _g1(shared, net, half)
     flaws = [_face_flaws(f) for f in faces]
     measures: dict[str, Any] = {
         "faces": len(faces),
