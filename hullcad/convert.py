@@ -39,11 +39,11 @@ from hullcad.network import Faces, Network, faces_of
 from hullcad.partition import Method, Partition, TriangleMode, partition
 from hullcad.surface.curves import SideCurves
 from hullcad.surface.patch import Patch, build_patches, singular_nodes, snapped
+from hullcad.tolerance import FIT_MM
 
 #: the stages :func:`convert` reports, in order
 STAGES = ("faces", "partition", "surfaces", "sew", "close", "check")
-#: patches must meet every interior network point this closely (mm); fits aim at FIT_AIM
-FIT_MM = 0.5
+#: fits aim at this fraction of FIT_MM, so that the check's margin is kept
 FIT_AIM = 0.4
 
 

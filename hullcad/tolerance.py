@@ -11,6 +11,10 @@ MM_PER_UNIT: dict[str, float] = {"M": 1000.0, "MM": 1.0}
 
 #: Default point-matching distance, as a fraction of the bounding-box diagonal.
 DEFAULT_RELATIVE_TOLERANCE = 1e-6
+#: patches must meet every network point this closely (mm)
+FIT_MM = 0.5
+#: the G1 angle allowed across smooth shared sides (degrees)
+G1_DEG = 0.5
 
 
 @dataclass(frozen=True)
@@ -22,7 +26,7 @@ class Tolerances:
     #: shared sides must coincide within this (strict gate of the checker)
     gap_mm: float = 1e-4
     #: tangent-plane angle allowed across smooth shared sides
-    g1_deg: float = 0.5
+    g1_deg: float = G1_DEG
 
     @property
     def mm_per_unit(self) -> float:

@@ -29,7 +29,7 @@ from OCP.TopExp import TopExp_Explorer
 from OCP.TopoDS import TopoDS, TopoDS_Shape
 
 from hullcad.check.shell import Inspection, gate_failures, inspect_file
-from hullcad.convert import FIT_MM, Conversion, convert, write
+from hullcad.convert import Conversion, convert, write
 from hullcad.exchange import (
     CloseError,
     check_valid,
@@ -42,6 +42,7 @@ from hullcad.exchange import (
     shell_volume,
 )
 from hullcad.network import Network, Polycurve, read_network, write_network
+from hullcad.tolerance import FIT_MM
 
 ROOT = Path(__file__).resolve().parents[1]
 FIXTURES = ROOT / "fixtures"
@@ -127,8 +128,8 @@ def test_closed_solid_is_valid_and_watertight(closed: dict[str, Conversion], nam
 
 #: hull surfaces that cross their caps today (the surfaces' overshoot, not the closing)
 OVERSHOOT = {
-    "series60_cb070": "the lower patch folds 0.8 m past the FP at its foot and bulges 0.17 m "
-    "below the base line amidships",
+    "series60_cb070": "the lower patch dips 0.24 m below the base line between ST4 and ST5, "
+    "where the stations' splines overshoot, and reaches 0.06 m past the widest half-breadth",
 }
 
 
@@ -157,6 +158,7 @@ def test_hull_stays_inside_its_caps(closed: dict[str, Conversion], name: str) ->
             ]
         )
         assert points[:, 1].min() >= -slack, f"{patch.name} crosses the centre plane"
+        assert points[:, 1].max() <= high[1] + slack, f"{patch.name} beyond the half-breadth"
         for axis in (0, 2):
             assert points[:, axis].min() >= low[axis] - slack, f"{patch.name} axis {axis}"
             assert points[:, axis].max() <= high[axis] + slack, f"{patch.name} axis {axis}"

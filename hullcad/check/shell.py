@@ -58,6 +58,7 @@ from hullcad.surface.continuity import is_sharp
 from hullcad.surface.curves import SideCurves
 from hullcad.surface.patch import snapped
 from hullcad.surface.project import project as project_points
+from hullcad.tolerance import FIT_MM, G1_DEG, Tolerances
 
 #: sewing tolerance (mm): faces closer than this along an edge are joined, nothing is healed
 SEW_MM = 1e-3
@@ -71,8 +72,8 @@ SHARP_DEG = 20.0
 #: with a network, a shell edge this close to (and along) a network edge lies on it
 ON_NETWORK_MM = 0.01
 #: with a network, a face this close to one of its points off the open boundary is part of
-#: the designed surface (convert's fit tolerance); other faces (caps) meet it at a designed angle
-TOUCH_MM = 0.5
+#: the designed surface (the fit tolerance); other faces (caps) meet it at a designed angle
+TOUCH_MM = FIT_MM
 #: edges shorter than this are tiny
 TINY_MM = 0.01
 #: faces with 2 * area / perimeter below this are narrow
@@ -97,8 +98,8 @@ Gate = Literal["strict", "pdq"]
 #: (field, "<=" or "==", limit) per gate
 GATES: dict[str, tuple[tuple[str, str, float], ...]] = {
     "strict": (
-        ("max_gap_mm", "<=", 1e-4),
-        ("g1_smooth_max_deg", "<=", 0.5),
+        ("max_gap_mm", "<=", Tolerances.gap_mm),
+        ("g1_smooth_max_deg", "<=", G1_DEG),
         ("free_edges_gaps", "==", 0),
         ("overused_edges", "==", 0),
         ("brepcheck_errors", "==", 0),

@@ -35,12 +35,11 @@ from hullcad.surface.continuity import (
 from hullcad.surface.curves import SideCurves
 from hullcad.surface.rounds import refit, start_fit
 from hullcad.surface.split import Quad, make_four, split_around_point
+from hullcad.tolerance import G1_DEG
 
 SideRef = tuple[int, int, int]  # polycurve, first point, last point
 #: samples of an interior curve's spline between two of its points, fitted like points
 CURVE_SAMPLES = 3
-#: the G1 angle the shell must keep across smooth seams (degrees)
-G1_DEG = 0.5
 #: near a node where the network has no tangent plane, the part of the adjacent edge
 #: (this fraction of it) within which the two patches turn to each other
 SINGULAR_REACH = 0.02
