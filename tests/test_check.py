@@ -460,3 +460,27 @@ def test_cli_unreadable_input_exits_2_with_one_line(
     assert result.stdout == ""
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and "truncated" in lines[0]
+
+
+def test_network_distances_on_a_rational_surface() -> None:
+    # files from other tools carry NURBS (here a quarter cylinder of radius 1000 mm, exact
+    # only with weights): distances must come from the rational surface, not its poles
+    from OCP.Geom import Geom_CylindricalSurface, Geom_RectangularTrimmedSurface
+    from OCP.GeomConvert import GeomConvert
+    from OCP.gp import gp_Ax3
+
+    from hullcad.check.shell import network_distances
+
+    cylinder = Geom_CylindricalSurface(gp_Ax3(), 1000.0)
+    nurbs = GeomConvert.SurfaceToBSplineSurface_s(
+        Geom_RectangularTrimmedSurface(cylinder, 0.0, math.pi / 2, 0.0, 500.0)
+    )
+    assert nurbs.IsURational() or nurbs.IsVRational()
+    face = BRepBuilderAPI_MakeFace(nurbs, 1e-6).Face()
+    angles = np.linspace(0.1, 1.4, 7)
+    on = np.column_stack([1000 * np.cos(angles), 1000 * np.sin(angles), np.full(7, 250.0)])
+    off = on * np.array([1.001, 1.001, 1.0])  # 1 mm outside
+    distances, touched = network_distances([face], np.vstack([on, off]))
+    assert np.allclose(distances[:7], 0.0, atol=1e-6)
+    assert np.allclose(distances[7:], 1.0, atol=1e-6)
+    assert touched.all()

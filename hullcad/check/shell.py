@@ -596,19 +596,35 @@ def network_distances(
     best = np.full(len(points), np.inf)
     group = np.zeros(len(points), int) if group is None else group
     touched = np.zeros((len(faces), max(int(group.max(initial=-1)) + 1, 1)), bool)
+    locators: dict[int, FaceLocator] = {}
     for k in np.argsort(near.min(axis=1)):
         todo = np.flatnonzero(near[k] - steps[k] <= best)
         if len(todo):
-            dist = project_points(to_net(surfaces[k]), points[todo]).distance
+            dist = _distances(surfaces[k], points[todo], locators, k)
             best[todo] = np.minimum(best[todo], dist)
             on = todo[(dist <= TOUCH_MM) & (group[todo] >= 0)]
             touched[k, group[on]] = True
-    locators: dict[int, FaceLocator] = {}
     for i in np.flatnonzero(best > RECHECK_MM):
         for k in np.flatnonzero(near[:, i] - steps <= best[i]):
             locator = locators.setdefault(int(k), FaceLocator(surfaces[k]))
             best[i] = min(best[i], locator.distance(points[i]))
     return best, touched
+
+
+def _distances(
+    surface: Geom_BSplineSurface, points: np.ndarray, locators: dict[int, FaceLocator], k: int
+) -> np.ndarray:
+    """Distances of ``points`` to surface ``k``: by the vectorised local projection, which
+    takes polynomial, non-periodic B-splines only, else by OCCT's projection point by point."""
+    if not (
+        surface.IsURational()
+        or surface.IsVRational()
+        or surface.IsUPeriodic()
+        or surface.IsVPeriodic()
+    ):
+        return project_points(to_net(surface), points).distance
+    locator = locators.setdefault(k, FaceLocator(surface))
+    return np.array([locator.distance(p) for p in points])
 
 
 def _holds_both_halves(shape: TopoDS_Shape, net: NetworkCurves) -> bool:
