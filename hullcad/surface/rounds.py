@@ -101,7 +101,7 @@ def refit(
     worst = best = np.inf
     stalled = 0
     first = fitted.net
-    for _ in range(rounds):
+    for round_ in range(rounds):
         planes = plane_conditions(fitted.net, first, conditions) if conditions else None
         net = fit_interior(fitted.net, points, fitted.u, fitted.v, planes)
         proj = project(net, points, start=(fitted.u, fitted.v)) if len(points) else None
@@ -125,11 +125,12 @@ def refit(
                 (add_u if along else add_v).append(
                     _mid_spans(net.uknots if along else net.vknots, s[off])
                 )
-        new_u = np.concatenate(add_u) if add_u else np.zeros(0)
-        new_v = np.concatenate(add_v) if add_v else np.zeros(0)
-        if not len(new_u) and not len(new_v):
-            break
         nu, nv, _ = fitted.net.poles.shape
-        fitted = _insert(fitted, "u", new_u if nu < MAX_POLES else new_u[:0])
-        fitted = _insert(fitted, "v", new_v if nv < MAX_POLES else new_v[:0])
+        new_u = np.concatenate(add_u) if add_u and nu < MAX_POLES else np.zeros(0)
+        new_v = np.concatenate(add_v) if add_v and nv < MAX_POLES else np.zeros(0)
+        # knots are only worth adding for a fit that follows them
+        if round_ == rounds - 1 or not (len(new_u) or len(new_v)):
+            break
+        fitted = _insert(fitted, "u", new_u)
+        fitted = _insert(fitted, "v", new_v)
     return fitted, float(worst) if np.isfinite(worst) else 0.0
