@@ -13,6 +13,7 @@ from __future__ import annotations
 from typing import Any
 
 from hullcad.mesh.conform import triangulate
+from hullcad.mesh.flips import flip_to_valence
 from hullcad.mesh.geometry import MeshError, ShellGeometry
 from hullcad.mesh.honeycomb import honeycomb
 from hullcad.mesh.model import HexMesh, Triangulation
@@ -61,4 +62,4 @@ def hexagonal(shape: Any, size: float) -> HexMesh:
             f"size {size:g} gives about {expected:.3g} cells, more than {MAX_CELLS:,}; "
             "use a larger size"
         )
-    return honeycomb(triangulate(geometry, size), geometry)
+    return honeycomb(flip_to_valence(triangulate(geometry, size)), geometry)

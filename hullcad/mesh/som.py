@@ -22,6 +22,7 @@ import numpy as np
 from scipy.sparse import csc_matrix, csr_matrix, identity
 from scipy.spatial import cKDTree
 
+from hullcad.mesh.equalise import equalise
 from hullcad.mesh.geometry import FaceSurface, ShellGeometry
 from hullcad.mesh.honeycomb import honeycomb
 from hullcad.mesh.model import INNER, ON_EDGE, HexMesh, Triangulation
@@ -41,6 +42,9 @@ class Schedule:
     tolerance: float = 2e-3
     slide: bool = True
     seed: int = 0
+    #: then fit the cells near the constraints (:mod:`hullcad.mesh.equalise`), with at most
+    #: this many residual evaluations (0: the Kohonen map alone)
+    evaluations: int = 60
 
     def at(self, epoch: int) -> tuple[float, float]:
         """Learning rate and neighbourhood radius (lattice steps) at ``epoch``."""
@@ -294,6 +298,12 @@ def _segment_params(tri: Triangulation, param: np.ndarray) -> np.ndarray:
 
 
 def som(mesh: HexMesh, schedule: Schedule = Schedule()) -> HexMesh:
-    """``mesh`` after self-organisation of its lattice; cells rebuilt from the moved lattice."""
+    """``mesh`` after self-organisation of its lattice, then (unless ``schedule.evaluations``
+    is 0) the constrained fit of the cells near the edges; cells rebuilt from the moved
+    lattice."""
     moved, _ = relax(mesh.triangulation, mesh.geometry, schedule)
-    return honeycomb(moved, mesh.geometry)
+    relaxed = honeycomb(moved, mesh.geometry)
+    if not schedule.evaluations:
+        return relaxed
+    fitted, _ = equalise(relaxed, _rings(moved), schedule.evaluations)
+    return honeycomb(fitted, mesh.geometry)
