@@ -65,9 +65,7 @@ class _Problem:
     n_uv: int
 
 
-def equalise(
-    mesh: HexMesh, ring: np.ndarray, evaluations: int = 60
-) -> tuple[Triangulation, Fit]:
+def equalise(mesh: HexMesh, ring: np.ndarray, evaluations: int = 60) -> tuple[Triangulation, Fit]:
     """``mesh``'s lattice with the points near the constraints (``ring``: lattice steps from the
     nearest constrained point) moved so that the interior cells have equal sides and
     120-degree corners."""
@@ -101,9 +99,7 @@ def equalise(
     return _exact(tri, geometry, uv, t, inner, sliding), fit
 
 
-def _problem(
-    mesh: HexMesh, cells: np.ndarray, inner: np.ndarray, sliding: np.ndarray
-) -> _Problem:
+def _problem(mesh: HexMesh, cells: np.ndarray, inner: np.ndarray, sliding: np.ndarray) -> _Problem:
     tri, geometry = mesh.triangulation, mesh.geometry
     base = int(np.count_nonzero(tri.kind != INNER)) + len(tri.segments)  # first centroid node
     sides, owner = mesh.cell_edges()
@@ -197,11 +193,15 @@ def _sparsity(problem: _Problem, n: int) -> csr_matrix:
     """Which variables each residual depends on: residual -> triangles -> corners -> variables
     (the sides also on their mean, the last variable)."""
     blocks = [problem.pairs, problem.corners, np.arange(len(problem.tris))[:, None]]
+    offsets = np.cumsum([0] + [len(b) for b in blocks])
     rows = np.concatenate(
-        [np.repeat(np.arange(len(b)), b.shape[1]) + o for b, o in zip(blocks, _offsets(blocks))]
+        [
+            np.repeat(np.arange(len(b)), b.shape[1]) + o
+            for b, o in zip(blocks, offsets[:-1], strict=True)
+        ]
     )
     cols = np.concatenate([b.ravel() for b in blocks])
-    uses = coo_matrix((np.ones(len(rows)), (rows, cols)), (sum(map(len, blocks)), len(problem.tris)))
+    uses = coo_matrix((np.ones(len(rows)), (rows, cols)), (offsets[-1], len(problem.tris)))
     t_rows, t_cols = [], []
     uv = problem.uv_var >= 0
     for k in (0, 1):
@@ -217,10 +217,6 @@ def _sparsity(problem: _Problem, n: int) -> csr_matrix:
     pattern = (uses.tocsr() @ depends.tocsr()).tocsr()
     pattern.data[:] = 1.0
     return pattern
-
-
-def _offsets(blocks: list[np.ndarray]) -> list[int]:
-    return np.concatenate([[0], np.cumsum([len(b) for b in blocks])[:-1]]).tolist()
 
 
 def _bounds(

@@ -94,8 +94,14 @@ def _flip_face(
                 if c == d or d in neighbours[c]:
                     continue
                 gain = (
-                    cost(a, 0) + cost(b, 0) + cost(c, 0) + cost(d, 0)
-                    - cost(a, -1) - cost(b, -1) - cost(c, 1) - cost(d, 1)
+                    cost(a, 0)
+                    + cost(b, 0)
+                    + cost(c, 0)
+                    + cost(d, 0)
+                    - cost(a, -1)
+                    - cost(b, -1)
+                    - cost(c, 1)
+                    - cost(d, 1)
                 )
                 if gain <= 0:
                     continue
