@@ -16,6 +16,7 @@ from scipy.spatial import cKDTree
 from hullcad.convert import convert
 from hullcad.exchange import faces_of, mirror_y, sew, write_step
 from hullcad.mesh import HexMesh, MeshError, hexagonal, quality, som, write_obj, write_vtu
+from hullcad.mesh.honeycomb import honeycomb
 from hullcad.mesh.model import INNER
 from hullcad.mesh.quality import Quality
 from hullcad.network import read_network
@@ -114,7 +115,7 @@ def test_som_keeps_vertices_and_edge_points_on_their_edges(wigley_mesh) -> None:
 def test_som_is_deterministic(type_a_mesh) -> None:
     from hullcad.mesh import Schedule
 
-    short = Schedule(epochs=5)
+    short = Schedule(epochs=5, evaluations=10)
     assert np.array_equal(som(type_a_mesh, short).nodes, som(type_a_mesh, short).nodes)
 
 
@@ -149,6 +150,59 @@ def _assert_conforming(mesh: HexMesh) -> None:
     free = set(range(len(mesh.geometry.curves))) - set(shared)
     for a, b in ones:  # each has an edge point or edge midpoint, which names its edge
         assert int(mesh.node_edge[a]) in free or int(mesh.node_edge[b]) in free
+
+
+@pytest.fixture(scope="module")
+def type_b_meshes() -> tuple[HexMesh, HexMesh, HexMesh]:
+    """type_b at L/100: marched, after the Kohonen map alone, and after the full SOM (with
+    the fit of the cells near the edges)."""
+    from hullcad.mesh import Schedule
+
+    shape = convert(read_network(FIXTURES / "type_b.hcn")).shape
+    mesh = hexagonal(shape, _length(shape) / 100)
+    return mesh, som(mesh, Schedule(evaluations=0)), som(mesh)
+
+
+def test_type_b_keeps_its_hexagons_and_improves_after_som(type_b_meshes) -> None:
+    mesh, kohonen, relaxed = type_b_meshes
+    before, map_only, after = quality(mesh), quality(kohonen), quality(relaxed)
+    assert len(set(mesh.cell_face.tolist())) == 4
+    assert after.interior_cells == before.interior_cells > 1000
+    assert after.hexagon_share >= 0.95
+    assert after.edge_cv < map_only.edge_cv < before.edge_cv
+    assert after.angle_p95_deg < map_only.angle_p95_deg < before.angle_p95_deg
+    _assert_conforming(relaxed)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="type_b's strakes are 2 to 6 cells across at L/100: edge CV 7.6%, angle p95 11 "
+    "degrees after SOM (README, Mesh benchmark)",
+)
+def test_type_b_meets_the_issue_figures_at_l_over_100(type_b_meshes) -> None:
+    after = quality(type_b_meshes[2])
+    assert after.edge_cv <= 0.05
+    assert after.angle_p95_deg <= 10.0
+
+
+def test_flips_bring_valences_to_six(type_a) -> None:
+    from hullcad.mesh.conform import triangulate
+    from hullcad.mesh.flips import flip_to_valence
+    from hullcad.mesh.geometry import ShellGeometry
+
+    def irregular(tri) -> int:
+        pairs = np.concatenate([tri.triangles[:, [0, 1]], tri.triangles[:, [1, 2]]])
+        pairs = np.unique(np.sort(np.concatenate([pairs, tri.triangles[:, [2, 0]]]), 1), axis=0)
+        valence = np.bincount(pairs.ravel(), minlength=len(tri.points))
+        return int(np.count_nonzero((tri.kind == INNER) & (valence != 6)))
+
+    geometry = ShellGeometry(type_a)
+    stitched = triangulate(geometry, _length(type_a) / 100)
+    flipped = flip_to_valence(stitched)
+    assert irregular(flipped) < irregular(stitched)
+    assert len(flipped.triangles) == len(stitched.triangles)
+    assert np.array_equal(flipped.points, stitched.points)
+    _assert_conforming(honeycomb(flipped, geometry))
 
 
 def test_type_a_mesh_conforms_across_its_patches(type_a_mesh) -> None:

@@ -32,6 +32,9 @@ RINGS = 4
 ANGLE_WEIGHT = 0.5
 #: triangles may not shrink below this share of their area in the parameters before the fit
 MIN_AREA = 0.2
+#: iterations of each trust-region step's sparse solve (lsmr; its default, the number of
+#: variables, costs minutes and gains nothing here)
+LSMR_ITERATIONS = 50
 #: samples per edge segment of the splines that stand for an edge curve during the fit
 SAMPLES = 16
 
@@ -91,6 +94,7 @@ def equalise(mesh: HexMesh, ring: np.ndarray, evaluations: int = 60) -> tuple[Tr
         method="trf",
         x_scale="jac",
         max_nfev=evaluations,
+        tr_options={"maxiter": LSMR_ITERATIONS},
     )
     fit = Fit(len(x0), len(r0), 0.5 * float(r0 @ r0), float(result.cost), int(result.nfev))
     uv, t = tri.uv.copy(), tri.param.copy()
