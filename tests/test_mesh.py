@@ -176,7 +176,7 @@ def test_type_b_keeps_its_hexagons_and_improves_after_som(type_b_meshes) -> None
 
 @pytest.mark.xfail(
     strict=True,
-    reason="type_b's strakes are 2 to 6 cells across at L/100: edge CV 7.6%, angle p95 11 "
+    reason="type_b's strakes are 2 to 6 cells across at L/100: edge CV 7.9%, angle p95 11 "
     "degrees after SOM (README, Mesh benchmark)",
 )
 def test_type_b_meets_the_issue_figures_at_l_over_100(type_b_meshes) -> None:
@@ -233,7 +233,7 @@ def test_vtu_and_obj_read_back(type_a_mesh, tmp_path: Path) -> None:
 
 def test_a_build123d_shell_meshes_like_its_shape(type_a_conversion) -> None:
     shell, shape = type_a_conversion.shell, type_a_conversion.shape
-    assert np.array_equal(hexagonal(shell, 0.5).nodes, hexagonal(shape, 0.5).nodes)
+    assert np.array_equal(hexagonal(shell, 0.6).nodes, hexagonal(shape, 0.6).nodes)
 
 
 def test_bad_sizes_are_refused(type_a) -> None:
@@ -282,7 +282,7 @@ def test_cli_json_keys_files_and_plot(type_a, tmp_path: Path) -> None:
 
 def test_cli_meshes_a_network_without_som(tmp_path: Path) -> None:
     result = _hexmesh(
-        FIXTURES / "type_a.hcn", "--size", "0.5", "-o", "a.vtu", "--json", cwd=tmp_path
+        FIXTURES / "type_a.hcn", "--size", "0.6", "-o", "a.vtu", "--json", cwd=tmp_path
     )
     assert result.returncode == 0, result.stderr
     data = json.loads(result.stdout)
