@@ -2,10 +2,10 @@
 
 :func:`hexagonal` marches a regular triangular lattice over every face in its parameter
 domain (steps in the tangent frame, metric from the first fundamental form), stitches it to
-edge points shared by the faces on each edge, and returns the honeycomb dual as a
-:class:`HexMesh`: one conforming mesh over the hull. :func:`som` lets it self-organise
-(Kohonen, constrained nodes first); :func:`quality` measures it; :func:`write_vtu` and
-:func:`write_obj` write it.
+edge points shared by the faces on each edge, flips edges toward valence six, and returns
+the honeycomb dual as a :class:`HexMesh`: one conforming mesh over the hull. :func:`som`
+lets it self-organise (Kohonen, constrained nodes first), then fits the cells near the
+edges; :func:`quality` measures it; :func:`write_vtu` and :func:`write_obj` write it.
 """
 
 from __future__ import annotations
@@ -13,6 +13,7 @@ from __future__ import annotations
 from typing import Any
 
 from hullcad.mesh.conform import triangulate
+from hullcad.mesh.flips import flip_to_valence
 from hullcad.mesh.geometry import MeshError, ShellGeometry
 from hullcad.mesh.honeycomb import honeycomb
 from hullcad.mesh.model import HexMesh, Triangulation
@@ -61,4 +62,4 @@ def hexagonal(shape: Any, size: float) -> HexMesh:
             f"size {size:g} gives about {expected:.3g} cells, more than {MAX_CELLS:,}; "
             "use a larger size"
         )
-    return honeycomb(triangulate(geometry, size), geometry)
+    return honeycomb(flip_to_valence(triangulate(geometry, size)), geometry)
