@@ -6,14 +6,10 @@ from collections import defaultdict
 
 import numpy as np
 
-from hullcad.check.locate import locate
+from hullcad.check.locate import RECHECK_MM, Locator
 from hullcad.network.faces import Faces
 from hullcad.surface.patch import Patch
 from hullcad.surface.project import project
-
-#: points projected farther than this (mm) are looked for again, globally: a local
-#: projection finds a point of the surface, so the distance it gives is never too small
-RECHECK_MM = 0.02
 
 
 def network_distances(faces: Faces, patches: list[Patch]) -> tuple[np.ndarray, dict[str, float]]:
@@ -51,9 +47,10 @@ def network_distances(faces: Faces, patches: list[Patch]) -> tuple[np.ndarray, d
         owner[ids_arr[better]] = k
         for i in ids_arr:
             candidates[int(i)].append(k)
+    locators: dict[int, Locator] = {}
     for i in np.flatnonzero(best > recheck):  # a poor local start, perhaps: look globally
         for k in candidates[int(i)]:
-            dist = locate(patches[k].surface, points[i])[0]
+            dist = locators.setdefault(k, Locator(patches[k].surface)).distance(points[i])
             if dist < best[i]:
                 best[i], owner[i] = dist, k
     per_patch: dict[str, float] = {p.name: 0.0 for p in patches}

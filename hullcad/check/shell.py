@@ -38,7 +38,7 @@ from OCP.collections import (
 from OCP.collections import IndexedMap_TopoDS_Shape_TopTools_ShapeMapHasher as ShapeMap
 from OCP.GCPnts import GCPnts_AbscissaPoint
 from OCP.Geom import Geom_BSplineSurface, Geom_Curve, Geom_RectangularTrimmedSurface
-from OCP.GeomAPI import GeomAPI_ProjectPointOnCurve, GeomAPI_ProjectPointOnSurf
+from OCP.GeomAPI import GeomAPI_ProjectPointOnCurve
 from OCP.GeomConvert import GeomConvert
 from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt, gp_Trsf
 from OCP.GProp import GProp_GProps
@@ -49,6 +49,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
+from hullcad.check.locate import RECHECK_MM, Locator
 from hullcad.exchange import faces_of, read_shape, sew
 from hullcad.exchange.read import BREP_SUFFIXES
 from hullcad.network import Faces, Network, read_network
@@ -86,9 +87,6 @@ SAMPLE_STEP = 0.01
 MAX_EDGE_SAMPLES = 200
 #: grid of samples per face (each way) for choosing candidate faces near a network point
 FACE_GRID = 10
-#: a network point farther than this from every face by local projection is looked for
-#: again on its candidate faces globally (OCC)
-RECHECK_MM = 0.02
 #: samples per curve in a :class:`CurveIndex`
 CURVE_SAMPLES = 64
 #: a shell edge lies along a network edge when their unit tangents agree this well
@@ -553,31 +551,6 @@ def _face_grid(face: TopoDS_Face) -> tuple[np.ndarray, float]:
     return grid.reshape(-1, 3), float(max(steps))
 
 
-class FaceLocator:
-    """:func:`hullcad.check.locate.locate` on one surface (its distance only), with the
-    surface's and its four sides' projectors built once rather than per point."""
-
-    def __init__(self, surface: Geom_BSplineSurface) -> None:
-        u0, u1, v0, v1 = surface.Bounds()
-        self._surface = GeomAPI_ProjectPointOnSurf()
-        self._surface.Init(surface, u0, u1, v0, v1)
-        self._sides = []
-        for iso in (surface.UIso(u0), surface.UIso(u1), surface.VIso(v0), surface.VIso(v1)):
-            proj = GeomAPI_ProjectPointOnCurve()
-            proj.Init(iso, iso.FirstParameter(), iso.LastParameter())
-            self._sides.append(proj)
-
-    def distance(self, point: np.ndarray) -> float:
-        """Distance from ``point`` to the patch: on its surface or on one of its sides."""
-        p = gp_Pnt(*map(float, point))
-        best = np.inf
-        for proj in (self._surface, *self._sides):
-            proj.Perform(p)
-            if proj.NbPoints():
-                best = min(best, proj.LowerDistance())
-        return float(best)
-
-
 def network_distances(
     faces: list[TopoDS_Face], points: np.ndarray, group: np.ndarray | None = None
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -596,7 +569,7 @@ def network_distances(
     best = np.full(len(points), np.inf)
     group = np.zeros(len(points), int) if group is None else group
     touched = np.zeros((len(faces), max(int(group.max(initial=-1)) + 1, 1)), bool)
-    locators: dict[int, FaceLocator] = {}
+    locators: dict[int, Locator] = {}
     for k in np.argsort(near.min(axis=1)):
         todo = np.flatnonzero(near[k] - steps[k] <= best)
         if len(todo):
@@ -606,13 +579,13 @@ def network_distances(
             touched[k, group[on]] = True
     for i in np.flatnonzero(best > RECHECK_MM):
         for k in np.flatnonzero(near[:, i] - steps <= best[i]):
-            locator = locators.setdefault(int(k), FaceLocator(surfaces[k]))
+            locator = locators.setdefault(int(k), Locator(surfaces[k]))
             best[i] = min(best[i], locator.distance(points[i]))
     return best, touched
 
 
 def _distances(
-    surface: Geom_BSplineSurface, points: np.ndarray, locators: dict[int, FaceLocator], k: int
+    surface: Geom_BSplineSurface, points: np.ndarray, locators: dict[int, Locator], k: int
 ) -> np.ndarray:
     """Distances of ``points`` to surface ``k``: by the vectorised local projection, which
     takes polynomial, non-periodic B-splines only, else by OCCT's projection point by point."""
@@ -623,7 +596,7 @@ def _distances(
         or surface.IsVPeriodic()
     ):
         return project_points(to_net(surface), points).distance
-    locator = locators.setdefault(k, FaceLocator(surface))
+    locator = locators.setdefault(k, Locator(surface))
     return np.array([locator.distance(p) for p in points])
 
 
