@@ -82,7 +82,7 @@ def make_four(
 class _Height:
     """The region as a height field over its best-fit plane: thin-plate interpolation of
     the nearest HEIGHT_NEIGHBOURS points (local, so only piecewise smooth where the
-    neighbours change; the spokes it lifts are refitted with the patches)."""
+    neighbours change)."""
 
     def __init__(self, points: np.ndarray) -> None:
         self.origin = points.mean(axis=0)
