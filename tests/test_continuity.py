@@ -138,6 +138,24 @@ def test_singular_nodes_are_where_the_network_has_no_tangent_plane(series60: Bui
         assert np.linalg.norm(graph.nodes - np.array(point), axis=1).min() < 1e-9
 
 
+def test_convert_reports_the_singular_nodes() -> None:
+    # the report names them, in mm: Series 60's two are on the centre plane at the AP and
+    # the FP, where the profile meets the end stations; the patches turn to each other
+    # only near them (within a short reach of the node)
+    from hullcad.convert import convert
+
+    network = read_network(FIXTURES / "series60_cb070.hcn")
+    nodes = convert(network).report["g1_singular_nodes"]
+    low, high = network.bbox()
+    ends = {round(network.tolerances.to_mm(x)) for x in (low[0], high[0])}
+    assert len(nodes) == 2
+    assert {round(n["point_mm"][0]) for n in nodes} == ends
+    for node in nodes:
+        assert abs(node["point_mm"][1]) < 1e-6
+        assert node["angle_deg"] > G1_DEG
+        assert 0 < node["reach_mm"] < 0.01 * network.tolerances.to_mm(high[0] - low[0])
+
+
 def folded(patch: Patch, side: int) -> Patch:
     """The patch with the interior poles next to one side mirrored through that side's
     poles: it turns back over its neighbour there (its sides, and so the seam, unchanged)."""
