@@ -26,20 +26,19 @@ from OCP.Bnd import Bnd_Box
 from OCP.BRep import BRep_Tool
 from OCP.BRepAdaptor import BRepAdaptor_Curve, BRepAdaptor_Curve2d, BRepAdaptor_Surface
 from OCP.BRepBndLib import BRepBndLib
-from OCP.BRepBuilderAPI import BRepBuilderAPI_Transform
+from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeVertex, BRepBuilderAPI_Transform
 from OCP.BRepCheck import BRepCheck_Analyzer
+from OCP.BRepExtrema import BRepExtrema_DistShapeShape
 from OCP.BRepGProp import BRepGProp
 from OCP.BRepLib import BRepLib
 from OCP.BRepLProp import BRepLProp_SLProps
-from OCP.BRepTools import BRepTools
 from OCP.collections import (
     IndexedDataMap_TopoDS_Shape_List_TopoDS_Shape_TopTools_ShapeMapHasher as EdgeFaceMap,
 )
 from OCP.collections import IndexedMap_TopoDS_Shape_TopTools_ShapeMapHasher as ShapeMap
 from OCP.GCPnts import GCPnts_AbscissaPoint
-from OCP.Geom import Geom_BSplineSurface, Geom_Curve, Geom_RectangularTrimmedSurface
+from OCP.Geom import Geom_BSplineSurface, Geom_Curve
 from OCP.GeomAPI import GeomAPI_ProjectPointOnCurve
-from OCP.GeomConvert import GeomConvert
 from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt, gp_Trsf
 from OCP.GProp import GProp_GProps
 from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_REVERSED
@@ -54,7 +53,7 @@ from hullcad.exchange import faces_of, read_shape, sew
 from hullcad.exchange.read import BREP_SUFFIXES
 from hullcad.network import Faces, Network, read_network
 from hullcad.network import faces_of as network_faces
-from hullcad.surface.bspline import to_net
+from hullcad.surface.bspline import SurfaceNet, to_net
 from hullcad.surface.continuity import is_sharp
 from hullcad.surface.curves import SideCurves
 from hullcad.surface.patch import snapped
@@ -529,18 +528,6 @@ def brepcheck_errors(shape: TopoDS_Shape) -> int:
     return count
 
 
-def _bspline(face: TopoDS_Face) -> Geom_BSplineSurface:
-    """The face's surface (located) as a B-spline surface; any other kind (the plane of a
-    cap, unbounded) is first trimmed to the face's parameter bounds."""
-    surface = BRep_Tool.Surface_s(face)
-    if isinstance(surface, Geom_BSplineSurface):
-        return surface
-    u0, u1, v0, v1 = BRepTools.UVBounds_s(face)
-    return GeomConvert.SurfaceToBSplineSurface_s(
-        Geom_RectangularTrimmedSurface(surface, u0, u1, v0, v1)
-    )
-
-
 def _face_grid(face: TopoDS_Face) -> tuple[np.ndarray, float]:
     """FACE_GRID x FACE_GRID points on the face and the largest step between neighbours."""
     s = BRepAdaptor_Surface(face)
@@ -557,47 +544,59 @@ def network_distances(
     """Distance (mm) of each point to the nearest face, located on the faces' surfaces, and
     per face and group whether a point of that ``group`` (-1: none) lies on it (TOUCH_MM).
 
-    Every point is projected onto every face that could be nearest (its nearest grid sample
-    within the face's grid step of the best distance so far) by vectorised local steps from
-    that sample: each gives a point of the face, so the distance is never too small. Points
-    still farther than RECHECK_MM are then looked for on their candidate faces globally.
+    Every point is measured on every face that could be nearest (its nearest grid sample
+    within the face's grid step of the best distance so far): on a polynomial B-spline face
+    by vectorised local projection, which gives a point of the face, so the distance is
+    never too small (points still farther than RECHECK_MM are then looked for globally); on
+    any other face (a cap's plane within its outline, NURBS) by OCCT's extrema.
     """
     grids = [_face_grid(f) for f in faces]
     near = np.array([cKDTree(g).query(points)[0] for g, _ in grids]).reshape(len(faces), -1)
     steps = np.array([step for _, step in grids])
-    surfaces = [_bspline(f) for f in faces]
+    nets = [_polynomial_net(f) for f in faces]
     best = np.full(len(points), np.inf)
     group = np.zeros(len(points), int) if group is None else group
     touched = np.zeros((len(faces), max(int(group.max(initial=-1)) + 1, 1)), bool)
-    locators: dict[int, Locator] = {}
     for k in np.argsort(near.min(axis=1)):
         todo = np.flatnonzero(near[k] - steps[k] <= best)
         if len(todo):
-            dist = _distances(surfaces[k], points[todo], locators, k)
+            net = nets[k]
+            dist = (
+                project_points(net, points[todo]).distance
+                if net is not None
+                else np.array([_face_distance(faces[k], p) for p in points[todo]])
+            )
             best[todo] = np.minimum(best[todo], dist)
             on = todo[(dist <= TOUCH_MM) & (group[todo] >= 0)]
             touched[k, group[on]] = True
+    locators: dict[int, Locator] = {}
     for i in np.flatnonzero(best > RECHECK_MM):
         for k in np.flatnonzero(near[:, i] - steps <= best[i]):
-            locator = locators.setdefault(int(k), Locator(surfaces[k]))
-            best[i] = min(best[i], locator.distance(points[i]))
+            if nets[k] is not None:  # the other faces' distances are exact already
+                locator = locators.setdefault(int(k), Locator(BRep_Tool.Surface_s(faces[k])))
+                best[i] = min(best[i], locator.distance(points[i]))
     return best, touched
 
 
-def _distances(
-    surface: Geom_BSplineSurface, points: np.ndarray, locators: dict[int, Locator], k: int
-) -> np.ndarray:
-    """Distances of ``points`` to surface ``k``: by the vectorised local projection, which
-    takes polynomial, non-periodic B-splines only, else by OCCT's projection point by point."""
-    if not (
+def _polynomial_net(face: TopoDS_Face) -> SurfaceNet | None:
+    """The pole net of a face on a polynomial, non-periodic B-spline surface, which the
+    vectorised projection takes; None for any other face (planes, NURBS, periodic)."""
+    surface = BRep_Tool.Surface_s(face)
+    if not isinstance(surface, Geom_BSplineSurface) or (
         surface.IsURational()
         or surface.IsVRational()
         or surface.IsUPeriodic()
         or surface.IsVPeriodic()
     ):
-        return project_points(to_net(surface), points).distance
-    locator = locators.setdefault(k, Locator(surface))
-    return np.array([locator.distance(p) for p in points])
+        return None
+    return to_net(surface)
+
+
+def _face_distance(face: TopoDS_Face, point: np.ndarray) -> float:
+    """Distance from ``point`` to the face itself, within its boundary (OCCT's extrema)."""
+    vertex = BRepBuilderAPI_MakeVertex(gp_Pnt(*map(float, point))).Vertex()
+    extrema = BRepExtrema_DistShapeShape(vertex, face)
+    return float(extrema.Value()) if extrema.IsDone() else np.inf
 
 
 def _holds_both_halves(shape: TopoDS_Shape, net: NetworkCurves) -> bool:
