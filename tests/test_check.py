@@ -113,13 +113,24 @@ def read_faces(path: Path) -> list[TopoDS_Face]:
     return faces_of(read_shape(path, "MM"))
 
 
-def centre_normal(face: TopoDS_Face) -> np.ndarray:
-    """The face's unit normal (orientation-aware) at the middle of its parameter range."""
+def middle(face: TopoDS_Face) -> tuple[BRepAdaptor_Surface, float, float]:
+    """The face's surface and the middle (u, v) of its parameter range."""
     s = BRepAdaptor_Surface(face)
     u = 0.5 * (s.FirstUParameter() + s.LastUParameter())
     v = 0.5 * (s.FirstVParameter() + s.LastVParameter())
-    n = np.array(BRepLProp_SLProps(s, u, v, 1, 1e-9).Normal().Coord())
+    return s, u, v
+
+
+def centre_normal(face: TopoDS_Face) -> np.ndarray:
+    """The face's unit normal (orientation-aware) at the middle of its parameter range."""
+    n = np.array(BRepLProp_SLProps(*middle(face), 1, 1e-9).Normal().Coord())
     return -n if face.Orientation() == TopAbs_REVERSED else n
+
+
+def centre(face: TopoDS_Face) -> np.ndarray:
+    """The point at the middle of the face's parameter range (mm)."""
+    s, u, v = middle(face)
+    return np.array(s.Value(u, v).Coord())
 
 
 def moved(face: TopoDS_Face, distance: float) -> TopoDS_Shape:
@@ -336,7 +347,7 @@ def test_mirrored_closed_hull_passes_and_a_bent_starboard_patch_fails(tmp_path: 
     starboard = [
         k
         for k, f in enumerate(faces)
-        if isinstance(BRep_Tool.Surface_s(f), Geom_BSplineSurface) and _centre(f)[1] < 0
+        if isinstance(BRep_Tool.Surface_s(f), Geom_BSplineSurface) and centre(f)[1] < 0
     ]
     k = max(starboard, key=count.__getitem__)
     faces[k] = bent(faces[k], 0.03)
@@ -345,14 +356,6 @@ def test_mirrored_closed_hull_passes_and_a_bent_starboard_patch_fails(tmp_path: 
     bent_report = check_file(path, network)
     assert bent_report.max_gap_mm <= 1e-4
     assert bent_report.g1_smooth_max_deg > 0.5 and not bent_report.passed
-
-
-def _centre(face: TopoDS_Face) -> np.ndarray:
-    """The point at the middle of the face's parameter range (mm)."""
-    s = BRepAdaptor_Surface(face)
-    u = 0.5 * (s.FirstUParameter() + s.LastUParameter())
-    v = 0.5 * (s.FirstVParameter() + s.LastVParameter())
-    return np.array(s.Value(u, v).Coord())
 
 
 def test_truncated_file_is_an_exchange_error(converted: dict[str, Converted | str], tmp_path: Path):

@@ -381,8 +381,8 @@ def _sharp_angles(inspection: Inspection) -> list[float]:
 
 
 def test_check_passes_the_mirrored_closed_hull(tmp_path: Path) -> None:
-    # the starboard half holds no network point: its chines and cap joins are told by their
-    # angles, its smooth seams still judged smooth
+    # both halves and caps: the check mirrors the network, so the starboard chines are
+    # told by the network's image and the caps' and centre plane's joins are corners
     network = read_network(FIXTURES / "type_a.hcn")
     step = tmp_path / "both.stp"
     write(convert(network, close=True, mirror=True), step=step)

@@ -322,7 +322,7 @@ def mirrored(net: NetworkCurves) -> NetworkCurves:
 
     return NetworkCurves(
         net.faces,
-        both(net.edges.pieces) or net.edges,
+        curve_index([*net.edges.pieces, *map(image, net.edges.pieces)]),
         net.sharp + net.sharp,
         both(off_centre(net.boundary)) if net.boundary is not None else None,
         np.vstack([net.points, net.points * np.array([1.0, -1.0, 1.0])]),
