@@ -174,15 +174,36 @@ def test_type_b_keeps_its_hexagons_and_improves_after_som(type_b_meshes) -> None
     _assert_conforming(relaxed)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="type_b's strakes are 2 to 6 cells across at L/100: edge CV 7.9%, angle p95 11 "
-    "degrees after SOM (README, Mesh benchmark)",
-)
 def test_type_b_meets_the_issue_figures_at_l_over_100(type_b_meshes) -> None:
     after = quality(type_b_meshes[2])
     assert after.edge_cv <= 0.05
     assert after.angle_p95_deg <= 10.0
+
+
+def test_fit_moves_only_face_nodes_within_their_triangles_and_spoils_no_cell(
+    type_b_meshes,
+) -> None:
+    """The fit after the Kohonen map moves the nodes inside the faces only, each within its
+    lattice triangle, lowers its cost, and leaves no corner of any cell (clipped ones too)
+    sharper than 30 degrees or flatter than 170 unless it was so before (barriers: 1 degree
+    of slack)."""
+    from hullcad.mesh.equalise import equalise
+    from hullcad.mesh.quality import interior_angles
+
+    kohonen = type_b_meshes[1]
+    fitted, fit = equalise(kohonen)
+    assert fit.cost_after < 0.5 * fit.cost_before
+    assert fit.min_barycentric > 0.0
+    assert np.array_equal(fitted.nodes[fitted.constrained], kohonen.nodes[kohonen.constrained])
+    moved = np.linalg.norm(fitted.nodes - kohonen.nodes, axis=1) > 0
+    first_triangle_node = len(kohonen.nodes) - len(kohonen.triangulation.triangles)
+    assert np.flatnonzero(moved).min() >= first_triangle_node
+    for sides in np.unique(kohonen.sides):
+        cells = np.flatnonzero(kohonen.sides == sides)
+        before, after = interior_angles(kohonen, cells), interior_angles(fitted, cells)
+        assert np.all(after >= np.minimum(30.0, before) - 1.0)
+        assert np.all(after <= np.maximum(170.0, before) + 1.0)
+    _assert_conforming(fitted)
 
 
 def test_flips_bring_valences_to_six(type_a) -> None:

@@ -4,8 +4,9 @@
 domain (steps in the tangent frame, metric from the first fundamental form), stitches it to
 edge points shared by the faces on each edge, flips edges toward valence six, and returns
 the honeycomb dual as a :class:`HexMesh`: one conforming mesh over the hull. :func:`som`
-lets it self-organise (Kohonen, constrained nodes first), then fits the cells near the
-edges; :func:`quality` measures it; :func:`write_vtu` and :func:`write_obj` write it.
+lets it self-organise (Kohonen, constrained nodes first), then fits the cells' nodes
+within their lattice triangles; :func:`quality` measures it; :func:`write_vtu` and
+:func:`write_obj` write it.
 """
 
 from __future__ import annotations

@@ -1,270 +1,278 @@
-"""Constrained equalisation of the cells near a shell's edges: the SOM's last stage.
+"""Constrained equalisation of the honeycomb: the SOM's last stage.
 
-Where lattice rows meet an edge at a slant, the triangles stitched next to it are stretched,
-and the honeycomb cells built on them have uneven sides, which the Kohonen map (it evens out
-the cells' areas, not their sides) leaves. Here those cells are fitted directly: the lattice
-points within a few rings of an edge move on their face (their parameters), the edge points
-slide along their edge (one parameter, shared by both faces, so the mesh stays conforming),
-shell vertices stay fixed, and scipy's sparse least squares (finite differences over the
-known sparsity) makes the sides of the interior cells equal to their common mean and the
-hexagons' corners 120 degrees. A barrier keeps every triangle the same way round in its
-face's parameters, and each edge point between its neighbours.
+The Kohonen map evens out the lattice (the cells' areas), but a cell's sides and corners
+are set by where its nodes sit in the lattice triangles: next to the edges, where rows meet
+an edge at a slant or a face is not a whole number of rows wide, the triangles are
+stretched and their centroids make uneven cells. Here the honeycomb's nodes inside the faces
+(one per lattice triangle) are fitted directly: each moves on its face and stays inside its
+triangle (in the face's parameters), so that the interior cells' sides equal their common
+mean and the hexagons' corners are 120 degrees, while barriers keep every cell, clipped ones
+too, from corners sharper than ``MIN_ANGLE`` or flatter than ``MAX_ANGLE`` and sides shorter
+than ``MIN_SIDE`` of the mean. Nodes on the shell's edges and vertices stay, so the mesh
+stays conforming. scipy's sparse least squares, with the exact Jacobian from the surface
+derivatives (finite differences would cost a residual evaluation per group of nodes).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 from scipy.optimize import least_squares
-from scipy.sparse import coo_matrix, csr_matrix
-from scipy.spatial import cKDTree
+from scipy.sparse import csr_matrix
 
 from hullcad.mesh.geometry import ShellGeometry
-from hullcad.mesh.model import INNER, ON_EDGE, HexMesh, Triangulation
+from hullcad.mesh.model import HexMesh
 
-#: lattice points at most this many steps from a constraint move (farther in, the marched
-#: lattice is regular already)
-RINGS = 4
 #: weight of a hexagon corner's deviation from 120 degrees (per radian), against a side's
 #: relative deviation from the mean
 ANGLE_WEIGHT = 0.5
-#: triangles may not shrink below this share of their area in the parameters before the fit
-MIN_AREA = 0.2
+#: corners of any cell are kept within these angles (radians)
+MIN_ANGLE, MAX_ANGLE = np.radians(30.0), np.radians(170.0)
+#: sides of any cell are kept at least this share of the mean
+MIN_SIDE = 0.3
+#: a node keeps at least this barycentric coordinate in its lattice triangle
+MARGIN = 0.05
+#: weight of the barriers (per unit of violation)
+BARRIER = 10.0
 #: iterations of each trust-region step's sparse solve (lsmr; its default, the number of
-#: variables, costs minutes and gains nothing here)
+#: variables, costs much and gains nothing here)
 LSMR_ITERATIONS = 50
-#: samples per edge segment of the splines that stand for an edge curve during the fit
-SAMPLES = 16
 
 
 @dataclass(frozen=True)
 class Fit:
     """How the fit went: variables, residuals, cost (half the sum of squares) before and after,
-    and residual evaluations."""
+    residual evaluations, and the smallest barycentric coordinate of a node in its triangle
+    at the end (in the face's parameters; above 0: every node inside its triangle)."""
 
     variables: int
     residuals: int
     cost_before: float
     cost_after: float
     evaluations: int
+    min_barycentric: float
 
 
 @dataclass(frozen=True, eq=False)
 class _Problem:
-    """What the residuals need, over the triangles the fitted cells are built on."""
+    """The fitted nodes and the sides and corners the residuals measure (node ids)."""
 
-    tris: np.ndarray
-    corner_uv: np.ndarray
-    uv_var: np.ndarray
-    t_var: np.ndarray
-    edge_groups: list[tuple[np.ndarray, CubicSpline]]
-    face_groups: list[tuple[np.ndarray, int]]
-    pairs: np.ndarray
-    corners: np.ndarray
-    normals: np.ndarray
-    area: np.ndarray
-    n_uv: int
+    nodes: np.ndarray  # mesh node of each variable node
+    uv: np.ndarray  # their parameters at the start: their triangles' centroids
+    var: np.ndarray  # variable of each mesh node, -1 for fixed ones
+    faces: list[tuple[np.ndarray, int]]  # variable nodes of each face
+    barycentric: np.ndarray  # (n, 3, 3): rows map (u, v, 1) to the triangle's coordinates
+    sides: np.ndarray  # interior cells' sides (k, 2)
+    corners: np.ndarray  # hexagons' corners (previous, node, next)
+    corner_normals: np.ndarray
+    guard_sides: np.ndarray  # every side with a fitted node
+    guard_corners: np.ndarray  # every corner a fitted node moves
+    guard_normals: np.ndarray
+    #: the barriers' limits per guarded corner and side: the limits above, or the start
+    #: where it is beyond them already (the fit makes no cell worse than it was)
+    sharpest: np.ndarray
+    flattest: np.ndarray
+    shortest: np.ndarray
 
 
-def equalise(mesh: HexMesh, ring: np.ndarray, evaluations: int = 60) -> tuple[Triangulation, Fit]:
-    """``mesh``'s lattice with the points near the constraints (``ring``: lattice steps from the
-    nearest constrained point) moved so that the interior cells have equal sides and
-    120-degree corners."""
-    tri, geometry = mesh.triangulation, mesh.geometry
-    inner = np.flatnonzero((tri.kind == INNER) & (ring <= RINGS))
-    sliding = np.flatnonzero(tri.kind == ON_EDGE)
-    _, centre = cKDTree(tri.points).query(mesh.cell_centre)
-    cells = np.flatnonzero(mesh.cell_interior & (ring[centre] <= RINGS + 1))
-    if not len(cells) or not len(inner) + len(sliding):
-        return tri, Fit(0, 0, 0.0, 0.0, 0)
-    problem = _problem(mesh, cells, inner, sliding)
-    x0 = np.concatenate([tri.uv[inner].ravel(), tri.param[sliding], [0.0]])
-    c0 = _centroids(problem, geometry, _corner_uv(problem, x0))
-    x0[-1] = float(np.linalg.norm(c0[problem.pairs[:, 0]] - c0[problem.pairs[:, 1]], 1).mean())
-    low, high = _bounds(tri, geometry, inner, sliding)
-    x0 = np.clip(x0, low, high)
-    r0 = _residuals(problem, geometry, x0)
+def equalise(mesh: HexMesh, evaluations: int = 60) -> tuple[HexMesh, Fit]:
+    """``mesh`` with its nodes inside the faces moved so that the interior cells have equal
+    sides and 120-degree corners, under the barriers above."""
+    problem = _problem(mesh)
+    if not len(problem.nodes) or not len(problem.sides):
+        return mesh, Fit(0, 0, 0.0, 0.0, 0, 1 / 3)
+    geometry = mesh.geometry
+    x0 = np.append(problem.uv.ravel(), _lengths(mesh.nodes, problem.sides)[0].mean())
+    boxes = np.empty((len(problem.nodes), 2, 2))
+    for rows, f in problem.faces:
+        boxes[rows] = geometry.surfaces[f].bounds
+    low = np.append(boxes[:, 0].ravel(), 0.0)
+    high = np.append(boxes[:, 1].ravel(), np.inf)
+    cache: dict[bytes, tuple[np.ndarray, csr_matrix]] = {}
+
+    def evaluate(x: np.ndarray) -> tuple[np.ndarray, csr_matrix]:
+        key = x.tobytes()
+        if key not in cache:
+            cache.clear()
+            cache[key] = _residuals(problem, geometry, mesh.nodes, x)
+        return cache[key]
+
+    r0, _ = evaluate(x0)
     result = least_squares(
-        lambda x: _residuals(problem, geometry, x),
+        lambda x: evaluate(x)[0],
         x0,
-        jac_sparsity=_sparsity(problem, len(x0)),
+        jac=lambda x: evaluate(x)[1],
         bounds=(low, high),
         method="trf",
         x_scale="jac",
         max_nfev=evaluations,
+        tr_solver="lsmr",
         tr_options={"maxiter": LSMR_ITERATIONS},
     )
-    fit = Fit(len(x0), len(r0), 0.5 * float(r0 @ r0), float(result.cost), int(result.nfev))
-    uv, t = tri.uv.copy(), tri.param.copy()
-    uv[inner] = result.x[: problem.n_uv].reshape(-1, 2)
-    t[sliding] = result.x[problem.n_uv : -1]
-    return _exact(tri, geometry, uv, t, inner, sliding), fit
+    fit = Fit(
+        len(x0),
+        len(r0),
+        0.5 * float(r0 @ r0),
+        float(result.cost),
+        int(result.nfev),
+        float(_barycentric(problem, result.x)[0].min()),
+    )
+    return replace(mesh, nodes=_nodes(problem, geometry, mesh.nodes, result.x)[0]), fit
 
 
-def _problem(mesh: HexMesh, cells: np.ndarray, inner: np.ndarray, sliding: np.ndarray) -> _Problem:
-    tri, geometry = mesh.triangulation, mesh.geometry
-    base = int(np.count_nonzero(tri.kind != INNER)) + len(tri.segments)  # first centroid node
-    sides, owner = mesh.cell_edges()
-    pairs = np.unique(np.sort(sides[np.isin(owner, cells)], axis=1), axis=0) - base
-    hexagons = cells[mesh.sides[cells] == 6]
-    nodes = mesh.cell_nodes[mesh.cell_start[hexagons][:, None] + np.arange(6)] - base
-    corners = np.stack([np.roll(nodes, 1, axis=1), nodes, np.roll(nodes, -1, axis=1)], 2)
-    corners = corners.reshape(-1, 3)
-    tris = np.unique(np.concatenate([pairs.ravel(), corners.ravel()]))
-    local = np.full(len(tri.triangles), -1)
-    local[tris] = np.arange(len(tris))
-    points = tri.triangles[tris]
-    uv_var = np.full(len(tri.points), -1)
-    uv_var[inner] = np.arange(len(inner))
-    t_var = np.full(len(tri.points), -1)
-    t_var[sliding] = np.arange(len(sliding))
-    corner_face = np.repeat(tri.tri_face[tris][:, None], 3, axis=1)
-    edge_groups = []
-    for e in np.unique(tri.edge[sliding]).tolist():
-        curve = geometry.curves[e]
-        segments = max(1, int(np.count_nonzero(tri.seg_edge == e)))
-        t = np.linspace(curve.first, curve.last, SAMPLES * segments + 1)
-        on_e = (t_var[points] >= 0) & (tri.edge[points] == e)
-        for f in geometry.edge_faces[e]:
-            where = np.flatnonzero((on_e & (corner_face == f)).ravel())
-            if len(where):
-                edge_groups.append((where, CubicSpline(t, curve.uv(geometry.faces[f], t))))
-    faces = tri.tri_face[tris]
-    corner_uv = tri.corner_uv()[tris]
+def _problem(mesh: HexMesh) -> _Problem:
+    tri = mesh.triangulation
+    base = len(mesh.nodes) - len(tri.triangles)  # the first triangle's node
+    edges, cell = mesh.cell_edges()
+    interior = mesh.cell_interior[cell]
+    # an interior cell's nodes (all triangles' nodes) are the variables, except those of
+    # triangles without area in the parameters (where the parametrisation degenerates)
+    nodes = np.unique(edges[interior, 0])
+    corner_uv = tri.corner_uv()[nodes - base]
+    corner_h = np.concatenate([corner_uv, np.ones((len(nodes), 3, 1))], axis=2)
+    span = np.ptp(corner_uv, axis=1).max(axis=1)
+    keep = np.abs(np.linalg.det(corner_h)) > 1e-9 * span**2
+    nodes, corner_uv, corner_h = nodes[keep], corner_uv[keep], corner_h[keep]
+    var = np.full(len(mesh.nodes), -1)
+    var[nodes] = np.arange(len(nodes))
+    face = tri.tri_face[nodes - base]
+    # (u, v, 1) -> barycentric coordinates: the inverse of the corners' (u, v, 1) columns
+    barycentric = np.linalg.inv(np.transpose(corner_h, (0, 2, 1)))
+    previous = np.roll(np.arange(len(mesh.cell_nodes)), 1)
+    previous[mesh.cell_start[:-1]] = mesh.cell_start[1:] - 1
+    triples = np.stack([mesh.cell_nodes[previous], edges[:, 0], edges[:, 1]], axis=1)
+    hexagon = interior & (mesh.sides[cell] == 6)
+    guarded = (var[triples] >= 0).any(axis=1)
+    sorted_edges = np.sort(edges, axis=1)
+    sides = np.unique(sorted_edges[interior], axis=0)
+    guard_sides = np.unique(sorted_edges[(var[edges] >= 0).any(axis=1)], axis=0)
+    guard_corners, guard_normals = triples[guarded], mesh.cell_normal[cell[guarded]]
+    angle, _ = _angles(mesh.nodes, guard_corners, guard_normals)
+    mean = _lengths(mesh.nodes, sides)[0].mean() if len(sides) else 1.0
     return _Problem(
-        tris=points,
-        corner_uv=corner_uv,
-        uv_var=uv_var[points],
-        t_var=t_var[points],
-        edge_groups=edge_groups,
-        face_groups=[(np.flatnonzero(faces == f), int(f)) for f in np.unique(faces)],
-        pairs=local[pairs],
-        corners=local[corners],
-        normals=np.repeat(mesh.cell_normal[hexagons], 6, axis=0),
-        area=_uv_areas(corner_uv),
-        n_uv=2 * len(inner),
+        nodes=nodes,
+        uv=corner_uv.mean(axis=1),
+        var=var,
+        faces=[(np.flatnonzero(face == f), int(f)) for f in np.unique(face)],
+        barycentric=barycentric,
+        sides=sides,
+        corners=triples[hexagon],
+        corner_normals=mesh.cell_normal[cell[hexagon]],
+        guard_sides=guard_sides,
+        guard_corners=guard_corners,
+        guard_normals=guard_normals,
+        sharpest=np.minimum(MIN_ANGLE, angle),
+        flattest=np.maximum(MAX_ANGLE, angle),
+        shortest=np.minimum(MIN_SIDE, _lengths(mesh.nodes, guard_sides)[0] / mean),
     )
 
 
-def _corner_uv(problem: _Problem, x: np.ndarray) -> np.ndarray:
-    """Parameters of every corner of the fitted triangles at variables ``x``."""
-    out = problem.corner_uv.copy()
-    moved = problem.uv_var >= 0
-    out[moved] = x[: problem.n_uv].reshape(-1, 2)[problem.uv_var[moved]]
-    flat = out.reshape(-1, 2)
-    t = x[problem.n_uv : -1][problem.t_var.ravel()]
-    for where, spline in problem.edge_groups:
-        flat[where] = spline(t[where])
-    return out
+def _nodes(
+    problem: _Problem, geometry: ShellGeometry, fixed: np.ndarray, x: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """All nodes at variables ``x``, and the fitted nodes' surface derivatives."""
+    uv = x[:-1].reshape(-1, 2)
+    points = fixed.copy()
+    su, sv = np.empty((len(uv), 3)), np.empty((len(uv), 3))
+    for rows, f in problem.faces:
+        p, su[rows], sv[rows] = geometry.surfaces[f].evaluate(uv[rows])
+        points[problem.nodes[rows]] = p
+    return points, su, sv
 
 
-def _centroids(problem: _Problem, geometry: ShellGeometry, corner_uv: np.ndarray) -> np.ndarray:
-    """The honeycomb's nodes: each triangle's surface point at its corners' mean parameters."""
-    mean = corner_uv.mean(axis=1)
-    out = np.empty((len(mean), 3))
-    for rows, f in problem.face_groups:
-        out[rows] = geometry.surfaces[f].points(mean[rows])
-    return out
-
-
-def _residuals(problem: _Problem, geometry: ShellGeometry, x: np.ndarray) -> np.ndarray:
-    corner_uv = _corner_uv(problem, x)
-    c = _centroids(problem, geometry, corner_uv)
-    lengths = np.linalg.norm(c[problem.pairs[:, 0]] - c[problem.pairs[:, 1]], axis=1)
-    a, b, d = (c[problem.corners[:, k]] for k in range(3))
-    after, before = d - b, a - b
-    sine = np.einsum("ij,ij->i", np.cross(after, before), problem.normals)
-    cosine = np.einsum("ij,ij->i", after, before)
-    angle = np.arctan2(sine, cosine) % (2 * np.pi)
-    shrink = _uv_areas(corner_uv) / problem.area
-    return np.concatenate(
-        [
-            lengths / x[-1] - 1.0,
-            ANGLE_WEIGHT * (angle - 2 * np.pi / 3),
-            10.0 * np.maximum(0.0, MIN_AREA - shrink),
-        ]
-    )
-
-
-def _uv_areas(corner_uv: np.ndarray) -> np.ndarray:
-    a, b, c = corner_uv[:, 0], corner_uv[:, 1], corner_uv[:, 2]
-    return (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
-
-
-def _sparsity(problem: _Problem, n: int) -> csr_matrix:
-    """Which variables each residual depends on: residual -> triangles -> corners -> variables
-    (the sides also on their mean, the last variable)."""
-    blocks = [problem.pairs, problem.corners, np.arange(len(problem.tris))[:, None]]
-    offsets = np.cumsum([0] + [len(b) for b in blocks])
-    rows = np.concatenate(
-        [
-            np.repeat(np.arange(len(b)), b.shape[1]) + o
-            for b, o in zip(blocks, offsets[:-1], strict=True)
-        ]
-    )
-    cols = np.concatenate([b.ravel() for b in blocks])
-    uses = coo_matrix((np.ones(len(rows)), (rows, cols)), (offsets[-1], len(problem.tris)))
-    t_rows, t_cols = [], []
-    uv = problem.uv_var >= 0
-    for k in (0, 1):
-        t_rows.append(np.nonzero(uv)[0])
-        t_cols.append(2 * problem.uv_var[uv] + k)
-    slid = problem.t_var >= 0
-    t_rows.append(np.nonzero(slid)[0])
-    t_cols.append(problem.n_uv + problem.t_var[slid])
-    t_rows.append(np.arange(len(problem.tris)))
-    t_cols.append(np.full(len(problem.tris), n - 1))
-    r, c = np.concatenate(t_rows), np.concatenate(t_cols)
-    depends = coo_matrix((np.ones(len(r)), (r, c)), (len(problem.tris), n))
-    pattern = (uses.tocsr() @ depends.tocsr()).tocsr()
-    pattern.data[:] = 1.0
-    return pattern
-
-
-def _bounds(
-    tri: Triangulation, geometry: ShellGeometry, inner: np.ndarray, sliding: np.ndarray
+def _angles(
+    points: np.ndarray, triples: np.ndarray, normals: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Inner points within their face's box; edge points short of their neighbours' midways."""
-    boxes = np.array([s.bounds for s in geometry.surfaces])[tri.face[inner]]
-    low_t, high_t = np.empty(len(sliding)), np.empty(len(sliding))
-    for e in np.unique(tri.edge[sliding]).tolist():
-        sel = np.flatnonzero(tri.edge[sliding] == e)
-        curve = geometry.curves[e]
-        t = tri.param[sliding[sel]]
-        order = np.argsort(t)
-        chain = np.concatenate([[curve.first], t[order], [curve.last]])
-        low_t[sel[order]] = chain[1:-1] - 0.45 * (chain[1:-1] - chain[:-2])
-        high_t[sel[order]] = chain[1:-1] + 0.45 * (chain[2:] - chain[1:-1])
-    low = np.concatenate([boxes[:, 0].ravel(), low_t, [0.0]])
-    high = np.concatenate([boxes[:, 1].ravel(), high_t, [np.inf]])
-    return low, high
+    """Corner angles (0..2 pi, about ``normals``) and their gradients (k, 3, 3) with respect
+    to the previous node, the corner and the next node."""
+    b = points[triples[:, 1]]
+    before, after = points[triples[:, 0]] - b, points[triples[:, 2]] - b
+    sine = np.einsum("ij,ij->i", np.cross(after, before), normals)
+    cosine = np.einsum("ij,ij->i", after, before)
+    rho = np.maximum(sine**2 + cosine**2, 1e-300)[:, None]
+    # d sine = d(after) . (before x n) + d(before) . (n x after); d cosine likewise
+    g_after = (cosine[:, None] * np.cross(before, normals) - sine[:, None] * before) / rho
+    g_before = (cosine[:, None] * np.cross(normals, after) - sine[:, None] * after) / rho
+    gradient = np.stack([g_before, -(g_before + g_after), g_after], axis=1)
+    return np.arctan2(sine, cosine) % (2 * np.pi), gradient
 
 
-def _exact(
-    tri: Triangulation,
-    geometry: ShellGeometry,
-    uv: np.ndarray,
-    t: np.ndarray,
-    inner: np.ndarray,
-    sliding: np.ndarray,
-) -> Triangulation:
-    """The moved triangulation, points evaluated exactly on their faces and edges (OCCT)."""
-    points = tri.points.copy()
-    for f in np.unique(tri.face[inner]).tolist():
-        sel = inner[tri.face[inner] == f]
-        points[sel] = geometry.surfaces[f].points(uv[sel])
-    occ_uv = tri.occ_uv.copy()
-    for e in np.unique(tri.edge[sliding]).tolist():
-        sel = sliding[tri.edge[sliding] == e]
-        curve = geometry.curves[e]
-        points[sel] = curve.points(t[sel])
-        for f in geometry.edge_faces[e]:
-            occ = np.flatnonzero(np.isin(tri.occ_node, sel) & (tri.occ_face == f))
-            occ_uv[occ] = curve.uv(geometry.faces[f], t[tri.occ_node[occ]])
-    seg = tri.seg_params.copy()
-    for k in (0, 1):
-        slid = tri.kind[tri.segments[:, k]] == ON_EDGE
-        seg[slid, k] = t[tri.segments[slid, k]]
-    return tri.moved(points=points, uv=uv, param=t, occ_uv=occ_uv, seg_params=seg)
+def _lengths(points: np.ndarray, pairs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Side lengths and their gradients (k, 2, 3) with respect to both ends."""
+    d = points[pairs[:, 0]] - points[pairs[:, 1]]
+    length = np.linalg.norm(d, axis=1)
+    unit = d / np.maximum(length, 1e-300)[:, None]
+    return length, np.stack([unit, -unit], axis=1)
+
+
+def _residuals(
+    problem: _Problem, geometry: ShellGeometry, fixed: np.ndarray, x: np.ndarray
+) -> tuple[np.ndarray, csr_matrix]:
+    """Residuals and their Jacobian at ``x`` (variables: each fitted node's (u, v), then the
+    mean side)."""
+    points, su, sv = _nodes(problem, geometry, fixed, x)
+    mean = x[-1]
+    side, g_side = _lengths(points, problem.sides)
+    angle, g_angle = _angles(points, problem.corners, problem.corner_normals)
+    guard, g_guard = _angles(points, problem.guard_corners, problem.guard_normals)
+    short, g_short = _lengths(points, problem.guard_sides)
+    sharp, flat = problem.sharpest - guard, guard - problem.flattest
+    too_short = problem.shortest - short / mean
+    # (residuals, their nodes, d residual / d node position, d residual / d mean)
+    blocks = [
+        (side / mean - 1.0, problem.sides, g_side / mean, -side / mean**2),
+        (ANGLE_WEIGHT * (angle - 2 * np.pi / 3), problem.corners, ANGLE_WEIGHT * g_angle, None),
+        _barrier(sharp, problem.guard_corners, -g_guard, None),
+        _barrier(flat, problem.guard_corners, g_guard, None),
+        _barrier(too_short, problem.guard_sides, -g_short / mean, short / mean**2),
+    ]
+    rows, cols, values = [], [], []
+    offset = 0
+    for r, slots, gradient, d_mean in blocks:
+        var = problem.var[slots]
+        k, j = np.nonzero(var >= 0)
+        v = var[k, j]
+        g = gradient[k, j]
+        for column, tangent in ((2 * v, su[v]), (2 * v + 1, sv[v])):
+            rows.append(k + offset)
+            cols.append(column)
+            values.append(np.einsum("ij,ij->i", g, tangent))
+        if d_mean is not None:
+            rows.append(np.arange(len(r)) + offset)
+            cols.append(np.full(len(r), len(x) - 1))
+            values.append(d_mean)
+        offset += len(r)
+    lam, g_lam = _barycentric(problem, x)
+    residuals = np.concatenate(
+        [b[0] for b in blocks] + [BARRIER * np.maximum(MARGIN - lam, 0.0).ravel()]
+    )
+    inside = (lam < MARGIN).ravel()
+    node = np.repeat(np.arange(len(problem.nodes)), 3)
+    for axis in (0, 1):
+        rows.append(offset + np.flatnonzero(inside))
+        cols.append(2 * node[inside] + axis)
+        values.append(-BARRIER * g_lam[..., axis].ravel()[inside])
+    jacobian = csr_matrix(
+        (np.concatenate(values), (np.concatenate(rows), np.concatenate(cols))),
+        shape=(len(residuals), len(x)),
+    )
+    return residuals, jacobian
+
+
+def _barrier(
+    excess: np.ndarray, slots: np.ndarray, gradient: np.ndarray, d_mean: np.ndarray | None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
+    """A barrier block: ``BARRIER`` times the positive part of ``excess``, and its
+    derivatives (zero where the barrier is not active)."""
+    active = excess > 0
+    gradient = BARRIER * gradient * active[:, None, None]
+    d_mean = None if d_mean is None else BARRIER * d_mean * active
+    return BARRIER * np.maximum(excess, 0.0), slots, gradient, d_mean
+
+
+def _barycentric(problem: _Problem, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Each fitted node's coordinates in its triangle (n, 3) and their (constant) gradients
+    with respect to its (u, v) (n, 3, 2)."""
+    uv1 = np.concatenate([x[:-1].reshape(-1, 2), np.ones((len(problem.nodes), 1))], axis=1)
+    return np.einsum("nij,nj->ni", problem.barycentric, uv1), problem.barycentric[:, :, :2]

@@ -42,8 +42,8 @@ class Schedule:
     tolerance: float = 2e-3
     slide: bool = True
     seed: int = 0
-    #: then fit the cells near the constraints (:mod:`hullcad.mesh.equalise`), with at most
-    #: this many residual evaluations (0: the Kohonen map alone)
+    #: then fit the honeycomb's nodes (:mod:`hullcad.mesh.equalise`), with at most this many
+    #: residual evaluations (0: the Kohonen map alone)
     evaluations: int = 60
 
     def at(self, epoch: int) -> tuple[float, float]:
@@ -298,12 +298,10 @@ def _segment_params(tri: Triangulation, param: np.ndarray) -> np.ndarray:
 
 
 def som(mesh: HexMesh, schedule: Schedule = Schedule()) -> HexMesh:
-    """``mesh`` after self-organisation of its lattice, then (unless ``schedule.evaluations``
-    is 0) the constrained fit of the cells near the edges; cells rebuilt from the moved
-    lattice."""
+    """``mesh`` after self-organisation of its lattice (cells rebuilt from the moved lattice),
+    then, unless ``schedule.evaluations`` is 0, the constrained fit of the cells' nodes."""
     moved, _ = relax(mesh.triangulation, mesh.geometry, schedule)
     relaxed = honeycomb(moved, mesh.geometry)
     if not schedule.evaluations:
         return relaxed
-    fitted, _ = equalise(relaxed, _rings(moved), schedule.evaluations)
-    return honeycomb(fitted, mesh.geometry)
+    return equalise(relaxed, schedule.evaluations)[0]
