@@ -217,30 +217,40 @@ def _residuals(
     angle, g_angle = _angles(points, problem.corners, problem.corner_normals)
     guard, g_guard = _angles(points, problem.guard_corners, problem.guard_normals)
     short, g_short = _lengths(points, problem.guard_sides)
-    sharp, flat = problem.sharpest - guard, guard - problem.flattest
+    # a corner is too sharp or too flat, never both: one barrier row serves
+    sharp = problem.sharpest - guard
+    bent = np.where(sharp > 0, sharp, guard - problem.flattest)
+    g_bent = np.where((sharp > 0)[:, None, None], -g_guard, g_guard)
     too_short = problem.shortest - short / mean
-    # (residuals, their nodes, d residual / d node position, d residual / d mean)
+    # (residuals, the rows with derivatives, their nodes, d residual / d node position,
+    # d residual / d mean)
+    every_side, every_corner = np.arange(len(side)), np.arange(len(angle))
     blocks = [
-        (side / mean - 1.0, problem.sides, g_side / mean, -side / mean**2),
-        (ANGLE_WEIGHT * (angle - 2 * np.pi / 3), problem.corners, ANGLE_WEIGHT * g_angle, None),
-        _barrier(sharp, problem.guard_corners, -g_guard, None),
-        _barrier(flat, problem.guard_corners, g_guard, None),
+        (side / mean - 1.0, every_side, problem.sides, g_side / mean, -side / mean**2),
+        (
+            ANGLE_WEIGHT * (angle - 2 * np.pi / 3),
+            every_corner,
+            problem.corners,
+            ANGLE_WEIGHT * g_angle,
+            None,
+        ),
+        _barrier(bent, problem.guard_corners, g_bent, None),
         _barrier(too_short, problem.guard_sides, -g_short / mean, short / mean**2),
     ]
     rows, cols, values = [], [], []
     offset = 0
-    for r, slots, gradient, d_mean in blocks:
+    for r, where, slots, gradient, d_mean in blocks:
         var = problem.var[slots]
         k, j = np.nonzero(var >= 0)
         v = var[k, j]
         g = gradient[k, j]
         for column, tangent in ((2 * v, su[v]), (2 * v + 1, sv[v])):
-            rows.append(k + offset)
+            rows.append(where[k] + offset)
             cols.append(column)
             values.append(np.einsum("ij,ij->i", g, tangent))
         if d_mean is not None:
-            rows.append(np.arange(len(r)) + offset)
-            cols.append(np.full(len(r), len(x) - 1))
+            rows.append(where + offset)
+            cols.append(np.full(len(where), len(x) - 1))
             values.append(d_mean)
         offset += len(r)
     lam, g_lam = _barycentric(problem, x)
@@ -262,13 +272,12 @@ def _residuals(
 
 def _barrier(
     excess: np.ndarray, slots: np.ndarray, gradient: np.ndarray, d_mean: np.ndarray | None
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
-    """A barrier block: ``BARRIER`` times the positive part of ``excess``, and its
-    derivatives (zero where the barrier is not active)."""
-    active = excess > 0
-    gradient = BARRIER * gradient * active[:, None, None]
-    d_mean = None if d_mean is None else BARRIER * d_mean * active
-    return BARRIER * np.maximum(excess, 0.0), slots, gradient, d_mean
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
+    """A barrier block: ``BARRIER`` times the positive part of ``excess``; derivatives only
+    for the rows where it is active (elsewhere they are zero)."""
+    where = np.flatnonzero(excess > 0)
+    d_mean = None if d_mean is None else BARRIER * d_mean[where]
+    return BARRIER * np.maximum(excess, 0.0), where, slots[where], BARRIER * gradient[where], d_mean
 
 
 def _barycentric(problem: _Problem, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
