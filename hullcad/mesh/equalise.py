@@ -27,8 +27,10 @@ from hullcad.mesh.model import HexMesh
 #: weight of a hexagon corner's deviation from 120 degrees (per radian), against a side's
 #: relative deviation from the mean
 ANGLE_WEIGHT = 0.5
-#: corners of any cell are kept within these angles (radians)
+#: corners of any cell are kept within these angles (radians); the barriers are penalties
+#: and act from ``SLACK`` inside them, since the fit may push through them by a degree
 MIN_ANGLE, MAX_ANGLE = np.radians(30.0), np.radians(170.0)
+SLACK = np.radians(2.0)
 #: sides of any cell are kept at least this share of the mean
 MIN_SIDE = 0.3
 #: a node keeps at least this barycentric coordinate in its lattice triangle
@@ -162,8 +164,8 @@ def _problem(mesh: HexMesh) -> _Problem:
         guard_sides=guard_sides,
         guard_corners=guard_corners,
         guard_normals=guard_normals,
-        sharpest=np.minimum(MIN_ANGLE, angle),
-        flattest=np.maximum(MAX_ANGLE, angle),
+        sharpest=np.minimum(MIN_ANGLE + SLACK, angle),
+        flattest=np.maximum(MAX_ANGLE - SLACK, angle),
         shortest=np.minimum(MIN_SIDE, _lengths(mesh.nodes, guard_sides)[0] / mean),
     )
 
