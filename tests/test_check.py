@@ -465,6 +465,37 @@ def test_cli_unreadable_input_exits_2_with_one_line(
     assert len(lines) == 1 and "truncated" in lines[0]
 
 
+def test_network_distances_on_a_trimmed_face() -> None:
+    # a face from another tool may use part of its surface only: a point on the surface
+    # beyond the face is as far as the face's boundary, not on it
+    from OCP.collections import Array2_gp_Pnt
+    from OCP.GeomAPI import GeomAPI_PointsToBSplineSurface
+    from OCP.gp import gp_Pnt
+
+    from hullcad.check.shell import network_distances
+
+    grid = Array2_gp_Pnt(1, 6, 1, 6)
+    for i in range(6):
+        for j in range(6):
+            x, y = 200.0 * i, 200.0 * j
+            grid.SetValue(i + 1, j + 1, gp_Pnt(x, y, x * x / 4000.0))
+    surface = GeomAPI_PointsToBSplineSurface(grid, 3, 3).Surface()
+    assert not (surface.IsURational() or surface.IsVRational())
+    u0, u1, v0, v1 = surface.Bounds()
+    half = BRepBuilderAPI_MakeFace(surface, u0, 0.5 * (u0 + u1), v0, v1, 1e-6).Face()
+    whole = BRepBuilderAPI_MakeFace(surface, 1e-6).Face()
+    inside = np.array([surface.Value(0.25 * (u0 + u1), 0.5 * (v0 + v1)).Coord()])
+    beyond = np.array([surface.Value(u1, 0.5 * (v0 + v1)).Coord()])  # at x = 1000 mm
+    points = np.vstack([inside, beyond])
+    on_whole, _ = network_distances([whole], points)
+    on_half, touched = network_distances([half], points)
+    assert np.allclose(on_whole, 0.0, atol=1e-6)
+    assert on_half[0] == pytest.approx(0.0, abs=1e-6)
+    edge = np.array(surface.Value(0.5 * (u0 + u1), 0.5 * (v0 + v1)).Coord())
+    assert on_half[1] == pytest.approx(np.linalg.norm(beyond[0] - edge), rel=1e-3)
+    assert on_half[1] > 400.0
+
+
 def test_network_distances_on_a_rational_surface() -> None:
     # files from other tools carry NURBS (here a quarter cylinder of radius 1000 mm, exact
     # only with weights): distances must come from the rational surface, not its poles

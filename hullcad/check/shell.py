@@ -26,7 +26,11 @@ from OCP.Bnd import Bnd_Box
 from OCP.BRep import BRep_Tool
 from OCP.BRepAdaptor import BRepAdaptor_Curve, BRepAdaptor_Curve2d, BRepAdaptor_Surface
 from OCP.BRepBndLib import BRepBndLib
-from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeVertex, BRepBuilderAPI_Transform
+from OCP.BRepBuilderAPI import (
+    BRepBuilderAPI_MakeFace,
+    BRepBuilderAPI_MakeVertex,
+    BRepBuilderAPI_Transform,
+)
 from OCP.BRepCheck import BRepCheck_Analyzer
 from OCP.BRepExtrema import BRepExtrema_DistShapeShape
 from OCP.BRepGProp import BRepGProp
@@ -86,6 +90,9 @@ SAMPLE_STEP = 0.01
 MAX_EDGE_SAMPLES = 200
 #: grid of samples per face (each way) for choosing candidate faces near a network point
 FACE_GRID = 10
+#: a B-spline face whose area differs from its whole surface's by more than this share is
+#: trimmed: network points are measured on the face itself, not on its surface
+TRIMMED_SHARE = 1e-6
 #: samples per curve in a :class:`CurveIndex`
 CURVE_SAMPLES = 64
 #: a shell edge lies along a network edge when their unit tangents agree this well
@@ -489,9 +496,7 @@ def _edge_length(edge: TopoDS_Edge) -> float:
 
 def _face_flaws(face: TopoDS_Face) -> tuple[bool, bool]:
     """Whether a face is narrow (2 * area / perimeter < NARROW_MM) and whether degenerate."""
-    props = GProp_GProps()
-    BRepGProp.SurfaceProperties_s(face, props)
-    area = abs(props.Mass())
+    area = _area(face)
     props = GProp_GProps()
     BRepGProp.LinearProperties_s(face, props)
     perimeter = props.Mass()
@@ -579,8 +584,9 @@ def network_distances(
 
 
 def _polynomial_net(face: TopoDS_Face) -> SurfaceNet | None:
-    """The pole net of a face on a polynomial, non-periodic B-spline surface, which the
-    vectorised projection takes; None for any other face (planes, NURBS, periodic)."""
+    """The pole net of a face that is a whole polynomial, non-periodic B-spline surface,
+    which the vectorised projection takes; None for any other face (planes, NURBS,
+    periodic, and trimmed faces, whose surface reaches beyond them)."""
     surface = BRep_Tool.Surface_s(face)
     if not isinstance(surface, Geom_BSplineSurface) or (
         surface.IsURational()
@@ -589,7 +595,18 @@ def _polynomial_net(face: TopoDS_Face) -> SurfaceNet | None:
         or surface.IsVPeriodic()
     ):
         return None
+    u0, u1, v0, v1 = surface.Bounds()
+    whole = _area(BRepBuilderAPI_MakeFace(surface, u0, u1, v0, v1, 1e-7).Face())
+    if abs(_area(face) - whole) > TRIMMED_SHARE * whole:
+        return None
     return to_net(surface)
+
+
+def _area(face: TopoDS_Face) -> float:
+    """The face's area (mm2)."""
+    props = GProp_GProps()
+    BRepGProp.SurfaceProperties_s(face, props)
+    return abs(props.Mass())
 
 
 def _face_distance(face: TopoDS_Face, point: np.ndarray) -> float:
