@@ -185,15 +185,15 @@ def test_fit_moves_only_face_nodes_within_their_triangles_and_spoils_no_cell(
 ) -> None:
     """The fit after the Kohonen map moves the nodes inside the faces only, each within its
     lattice triangle, lowers its cost, and leaves no corner of any cell (clipped ones too)
-    sharper than 30 degrees or flatter than 170 unless it was so before (barriers: 1 degree
-    of slack)."""
+    sharper than 30 degrees or flatter than 170 unless it was so before (the barriers are
+    penalties: a degree of tolerance)."""
     from hullcad.mesh.equalise import equalise
     from hullcad.mesh.quality import interior_angles
 
     kohonen = type_b_meshes[1]
     fitted, fit = equalise(kohonen)
     assert fit.cost_after < 0.5 * fit.cost_before
-    assert fit.min_barycentric > 0.0
+    assert fit.reverted == 0 and fit.min_barycentric > 0.0
     assert np.array_equal(fitted.nodes[fitted.constrained], kohonen.nodes[kohonen.constrained])
     moved = np.linalg.norm(fitted.nodes - kohonen.nodes, axis=1) > 0
     first_triangle_node = len(kohonen.nodes) - len(kohonen.triangulation.triangles)

@@ -6,11 +6,12 @@ an edge at a slant or a face is not a whole number of rows wide, the triangles a
 stretched and their centroids make uneven cells. Here the honeycomb's nodes inside the faces
 (one per lattice triangle) are fitted directly: each moves on its face and stays inside its
 triangle (in the face's parameters), so that the interior cells' sides equal their common
-mean and the hexagons' corners are 120 degrees, while barriers keep every cell, clipped ones
-too, from corners sharper than ``MIN_ANGLE`` or flatter than ``MAX_ANGLE`` and sides shorter
-than ``MIN_SIDE`` of the mean. Nodes on the shell's edges and vertices stay, so the mesh
-stays conforming. scipy's sparse least squares, with the exact Jacobian from the surface
-derivatives (finite differences would cost a residual evaluation per group of nodes).
+mean and the hexagons' corners are 120 degrees, while penalties keep every cell, clipped
+ones too, from corners sharper than ``MIN_ANGLE`` or flatter than ``MAX_ANGLE`` and sides
+shorter than ``MIN_SIDE`` of the mean (or from getting worse where they were so already).
+Nodes on the shell's edges and vertices stay, so the mesh stays conforming. scipy's sparse
+least squares, with the exact Jacobian from the surface derivatives (finite differences
+would cost a residual evaluation per group of nodes).
 """
 
 from __future__ import annotations
@@ -27,12 +28,14 @@ from hullcad.mesh.model import HexMesh
 #: weight of a hexagon corner's deviation from 120 degrees (per radian), against a side's
 #: relative deviation from the mean
 ANGLE_WEIGHT = 0.5
-#: corners of any cell are kept within these angles (radians); the barriers are penalties
-#: and act from ``SLACK`` inside them, since the fit may push through them by a degree
+#: corners of any cell are kept within these angles (radians), or no worse than they were;
+#: the barriers are penalties and act from ``SLACK`` inside those limits, since the fit may
+#: push through them by a degree
 MIN_ANGLE, MAX_ANGLE = np.radians(30.0), np.radians(170.0)
 SLACK = np.radians(2.0)
-#: sides of any cell are kept at least this share of the mean
-MIN_SIDE = 0.3
+#: sides of any cell are kept at least this share of the starting mean (or no shorter than
+#: they were), the barrier acting from ``SIDE_SLACK`` above
+MIN_SIDE, SIDE_SLACK = 0.3, 0.02
 #: a node keeps at least this barycentric coordinate in its lattice triangle
 MARGIN = 0.05
 #: weight of the barriers (per unit of violation)
@@ -45,14 +48,16 @@ LSMR_ITERATIONS = 50
 @dataclass(frozen=True)
 class Fit:
     """How the fit went: variables, residuals, cost (half the sum of squares) before and after,
-    residual evaluations, and the smallest barycentric coordinate of a node in its triangle
-    at the end (in the face's parameters; above 0: every node inside its triangle)."""
+    residual evaluations, nodes put back to their start because the fit left them outside
+    their triangle, and the smallest barycentric coordinate of a node in its triangle at the
+    end (in the face's parameters)."""
 
     variables: int
     residuals: int
     cost_before: float
     cost_after: float
     evaluations: int
+    reverted: int
     min_barycentric: float
 
 
@@ -71,19 +76,22 @@ class _Problem:
     guard_sides: np.ndarray  # every side with a fitted node
     guard_corners: np.ndarray  # every corner a fitted node moves
     guard_normals: np.ndarray
-    #: the barriers' limits per guarded corner and side: the limits above, or the start
-    #: where it is beyond them already (the fit makes no cell worse than it was)
+    guard_start: np.ndarray  # their angles at the start
+    #: where the barriers act, per guarded corner and side (sides in units of ``mean``):
+    #: inside the limits above, or inside the start where it is beyond them already
     sharpest: np.ndarray
     flattest: np.ndarray
     shortest: np.ndarray
+    mean: float  # the interior cells' mean side at the start
 
 
 def equalise(mesh: HexMesh, evaluations: int = 60) -> tuple[HexMesh, Fit]:
-    """``mesh`` with its nodes inside the faces moved so that the interior cells have equal
-    sides and 120-degree corners, under the barriers above."""
+    """``mesh`` (as :func:`~hullcad.mesh.honeycomb.honeycomb` builds it: nodes at their
+    triangles' centroids) with its nodes inside the faces moved so that the interior cells
+    have equal sides and 120-degree corners, under the barriers above."""
     problem = _problem(mesh)
     if not len(problem.nodes) or not len(problem.sides):
-        return mesh, Fit(0, 0, 0.0, 0.0, 0, 1 / 3)
+        return mesh, Fit(0, 0, 0.0, 0.0, 0, 0, 1 / 3)
     geometry = mesh.geometry
     x0 = np.append(problem.uv.ravel(), _lengths(mesh.nodes, problem.sides)[0].mean())
     boxes = np.empty((len(problem.nodes), 2, 2))
@@ -112,15 +120,21 @@ def equalise(mesh: HexMesh, evaluations: int = 60) -> tuple[HexMesh, Fit]:
         tr_solver="lsmr",
         tr_options={"maxiter": LSMR_ITERATIONS},
     )
+    # the barycentric barrier is a penalty: a node it did not hold goes back to its centroid
+    uv = result.x[:-1].reshape(-1, 2).copy()
+    outside = _barycentric(problem, result.x)[0].min(axis=1) < 0
+    uv[outside] = problem.uv[outside]
+    x = np.append(uv.ravel(), result.x[-1])
     fit = Fit(
         len(x0),
         len(r0),
         0.5 * float(r0 @ r0),
         float(result.cost),
         int(result.nfev),
-        float(_barycentric(problem, result.x)[0].min()),
+        int(np.count_nonzero(outside)),
+        float(_barycentric(problem, x)[0].min()),
     )
-    return replace(mesh, nodes=_nodes(problem, geometry, mesh.nodes, result.x)[0]), fit
+    return replace(mesh, nodes=_nodes(problem, geometry, mesh.nodes, x)[0]), fit
 
 
 def _problem(mesh: HexMesh) -> _Problem:
@@ -164,9 +178,11 @@ def _problem(mesh: HexMesh) -> _Problem:
         guard_sides=guard_sides,
         guard_corners=guard_corners,
         guard_normals=guard_normals,
-        sharpest=np.minimum(MIN_ANGLE + SLACK, angle),
-        flattest=np.maximum(MAX_ANGLE - SLACK, angle),
-        shortest=np.minimum(MIN_SIDE, _lengths(mesh.nodes, guard_sides)[0] / mean),
+        guard_start=angle,
+        sharpest=np.minimum(MIN_ANGLE, angle) + SLACK,
+        flattest=np.maximum(MAX_ANGLE, angle) - SLACK,
+        shortest=np.minimum(MIN_SIDE, _lengths(mesh.nodes, guard_sides)[0] / mean) + SIDE_SLACK,
+        mean=float(mean),
     )
 
 
@@ -200,6 +216,11 @@ def _angles(
     return np.arctan2(sine, cosine) % (2 * np.pi), gradient
 
 
+def _wrapped(angle: np.ndarray) -> np.ndarray:
+    """``angle`` taken into (-pi, pi]."""
+    return np.pi - (np.pi - angle) % (2 * np.pi)
+
+
 def _lengths(points: np.ndarray, pairs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Side lengths and their gradients (k, 2, 3) with respect to both ends."""
     d = points[pairs[:, 0]] - points[pairs[:, 1]]
@@ -219,25 +240,27 @@ def _residuals(
     angle, g_angle = _angles(points, problem.corners, problem.corner_normals)
     guard, g_guard = _angles(points, problem.guard_corners, problem.guard_normals)
     short, g_short = _lengths(points, problem.guard_sides)
-    # a corner is too sharp or too flat, never both: one barrier row serves
+    # angles measured from where they started (a corner passing 0 or 360 degrees does not
+    # jump to the other barrier); a corner is too sharp or too flat, never both
+    guard = problem.guard_start + _wrapped(guard - problem.guard_start)
     sharp = problem.sharpest - guard
     bent = np.where(sharp > 0, sharp, guard - problem.flattest)
     g_bent = np.where((sharp > 0)[:, None, None], -g_guard, g_guard)
-    too_short = problem.shortest - short / mean
+    too_short = problem.shortest - short / problem.mean
     # (residuals, the rows with derivatives, their nodes, d residual / d node position,
     # d residual / d mean)
     every_side, every_corner = np.arange(len(side)), np.arange(len(angle))
     blocks = [
         (side / mean - 1.0, every_side, problem.sides, g_side / mean, -side / mean**2),
         (
-            ANGLE_WEIGHT * (angle - 2 * np.pi / 3),
+            ANGLE_WEIGHT * _wrapped(angle - 2 * np.pi / 3),
             every_corner,
             problem.corners,
             ANGLE_WEIGHT * g_angle,
             None,
         ),
         _barrier(bent, problem.guard_corners, g_bent, None),
-        _barrier(too_short, problem.guard_sides, -g_short / mean, short / mean**2),
+        _barrier(too_short, problem.guard_sides, -g_short / problem.mean, None),
     ]
     rows, cols, values = [], [], []
     offset = 0
