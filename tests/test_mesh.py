@@ -4,6 +4,7 @@ a conforming mesh across shared edges, VTU/OBJ files and the ``hexmesh`` command
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -117,6 +118,39 @@ def test_som_is_deterministic(type_a_mesh) -> None:
 
     short = Schedule(epochs=5, evaluations=10)
     assert np.array_equal(som(type_a_mesh, short).nodes, som(type_a_mesh, short).nodes)
+
+
+_SOM_DIGEST = """
+import hashlib, sys
+from OCP.Bnd import Bnd_Box
+from OCP.BRepBndLib import BRepBndLib
+from hullcad.convert import convert
+from hullcad.mesh import hexagonal, som
+from hullcad.network import read_network
+shape = convert(read_network(sys.argv[1])).shape
+box = Bnd_Box()
+BRepBndLib.Add_s(shape, box)
+mesh = som(hexagonal(shape, (box.CornerMax().X() - box.CornerMin().X()) / 100))
+print(hashlib.sha1(mesh.nodes.tobytes()).hexdigest())
+"""
+
+
+def test_som_does_not_depend_on_the_blas_thread_count() -> None:
+    """Threaded BLAS sums dot products in an order that depends on the thread count; the
+    mesh must not (a fresh process per count, since BLAS reads it when loaded)."""
+    digests = set()
+    for threads in ("1", "2"):
+        env = {**os.environ, "OPENBLAS_NUM_THREADS": threads, "OMP_NUM_THREADS": threads}
+        args = [
+            sys.executable,
+            "-c",
+            _SOM_DIGEST,
+            str(FIXTURES / "wigley.hcn"),
+            str(ROOT / "tests"),
+        ]
+        done = subprocess.run(args, env=env, capture_output=True, text=True, check=True)
+        digests.add(done.stdout.strip())
+    assert len(digests) == 1
 
 
 def _shared_edges(mesh: HexMesh) -> dict[int, set[int]]:
