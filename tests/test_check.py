@@ -488,7 +488,7 @@ def test_network_distances_on_a_trimmed_face() -> None:
     beyond = np.array([surface.Value(u1, 0.5 * (v0 + v1)).Coord()])  # at x = 1000 mm
     points = np.vstack([inside, beyond])
     on_whole, _ = network_distances([whole], points)
-    on_half, touched = network_distances([half], points)
+    on_half, _ = network_distances([half], points)
     assert np.allclose(on_whole, 0.0, atol=1e-6)
     assert on_half[0] == pytest.approx(0.0, abs=1e-6)
     edge = np.array(surface.Value(0.5 * (u0 + u1), 0.5 * (v0 + v1)).Coord())

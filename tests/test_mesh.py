@@ -141,13 +141,7 @@ def test_som_does_not_depend_on_the_blas_thread_count() -> None:
     digests = set()
     for threads in ("1", "2"):
         env = {**os.environ, "OPENBLAS_NUM_THREADS": threads, "OMP_NUM_THREADS": threads}
-        args = [
-            sys.executable,
-            "-c",
-            _SOM_DIGEST,
-            str(FIXTURES / "wigley.hcn"),
-            str(ROOT / "tests"),
-        ]
+        args = [sys.executable, "-c", _SOM_DIGEST, str(FIXTURES / "wigley.hcn")]
         done = subprocess.run(args, env=env, capture_output=True, text=True, check=True)
         digests.add(done.stdout.strip())
     assert len(digests) == 1
