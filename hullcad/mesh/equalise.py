@@ -94,7 +94,7 @@ def equalise(mesh: HexMesh, evaluations: int = 60) -> tuple[HexMesh, Fit]:
     if not len(problem.nodes) or not len(problem.sides):
         return mesh, Fit(0, 0, 0.0, 0.0, 0, 0, 1 / 3)
     geometry = mesh.geometry
-    x0 = np.append(problem.uv.ravel(), _lengths(mesh.nodes, problem.sides)[0].mean())
+    x0 = np.append(problem.uv.ravel(), problem.mean)
     boxes = np.empty((len(problem.nodes), 2, 2))
     for rows, f in problem.faces:
         boxes[rows] = geometry.surfaces[f].bounds
