@@ -38,7 +38,7 @@ from hullcad.exchange import (
 from hullcad.network import Faces, Network, faces_of
 from hullcad.partition import Method, Partition, TriangleMode, partition
 from hullcad.surface.curves import SideCurves
-from hullcad.surface.patch import Patch, build_patches, singular_nodes, snapped
+from hullcad.surface.patch import Patch, build_patches, layout_sides, singular_nodes
 from hullcad.threads import one_blas_thread
 from hullcad.tolerance import FIT_MM
 
@@ -124,7 +124,8 @@ def convert(
         lambda: partition(found, method, time_limit=time_limit, triangles=triangles, seed=seed),
     )
     fit = tol.from_mm(FIT_MM) * FIT_AIM
-    patches: list[Patch] = timed("surfaces", lambda: build_patches(layout, found, fit))
+    sides = layout_sides(layout, found)
+    patches: list[Patch] = timed("surfaces", lambda: build_patches(layout, found, fit, sides))
     sew_tol = sewing_tolerance(network)
 
     def sew_all() -> tuple[SewResult, SewResult]:
@@ -143,7 +144,7 @@ def convert(
             closed = timed("close", lambda: close_shell(half.shape, names, sew_tol, mirror=mirror))
         except CloseError as exc:
             raise CloseError(f"{network.source}: cannot close the hull: {exc}") from None
-    checks = timed("check", lambda: _figures(network, found, patches, sewn))
+    checks = timed("check", lambda: _figures(network, found, patches, sewn, sides))
     if closed is not None:
         checks.update(_closed_figures(network, closed))
     report = {
@@ -171,11 +172,13 @@ def faces_from_surfaces_mirrored(faces: list[Any]) -> list[Any]:
     return [f for face in faces for f in shape_faces(mirror_y(face))]
 
 
-def _figures(network: Network, found: Faces, patches: list[Patch], sewn: SewResult) -> dict:
+def _figures(
+    network: Network, found: Faces, patches: list[Patch], sewn: SewResult, sides: SideCurves
+) -> dict:
     """Shell and fit figures for the report (lengths in mm)."""
     tol = network.tolerances
     distances, per_patch = network_distances(found, patches)
-    joints = seams(found, patches, SideCurves(snapped(found.graph)))
+    joints = seams(found, patches, sides)
     return {
         "shell_faces": len(sewn.faces),
         "free_edges": sewn.free,

@@ -100,7 +100,9 @@ def test_straight_and_short_runs() -> None:
     poles, _, _, degree = to_numpy(line.spline)
     assert degree == 3 and len(poles) == 4
     assert np.allclose(np.cross(poles - poles[0], [3.0, 4.0, 0.0]), 0.0, atol=1e-14)
-    assert np.allclose(xyz(line.spline.Value(2.5)), [1.5, 2.0, 0.0], atol=1e-14)
+    # a graph over y, the axis it spans most: parameter = y
+    assert line.params[-1] == 4.0
+    assert np.allclose(xyz(line.spline.Value(2.0)), [1.5, 2.0, 0.0], atol=1e-14)
     # runs of 2 and 3 points on either side of a knuckle
     pts = np.array([[0.0, 0, 0], [1.0, 0, 0], [2.0, 1.0, 0], [3.0, 1.5, 0.5]])
     cs = polycurve_spline(pts, knuckle_flags(4, 1))
@@ -153,7 +155,7 @@ def test_side_curves_cache_and_reverse() -> None:
 
 
 def test_side_points() -> None:
-    sides = SideCurves(network())
+    sides = SideCurves(network(), lean=0.0)
     pts = sides.side_points(0, 30, 5, 11)
     assert pts.shape == (11, 3)
     assert np.linalg.norm(pts[0] - helix_points()[30]) < 1e-9

@@ -63,19 +63,20 @@ from hullcad.surface.curves import SideCurves
 from hullcad.surface.patch import snapped
 from hullcad.surface.project import project as project_points
 from hullcad.threads import one_blas_thread
-from hullcad.tolerance import FIT_MM, G1_DEG, Tolerances
+from hullcad.tolerance import FIT_MM, G1_DEG, LEAN_MM, Tolerances
 
 #: sewing tolerance (mm): faces closer than this along an edge are joined, nothing is healed
 SEW_MM = 1e-3
-#: with a network, a free edge this close to the open-boundary curves is on the open boundary
-BOUNDARY_MM = 1e-3
+#: with a network, a free edge this close to the open-boundary curves (the designer's) is on
+#: the open boundary: patch sides are lean curves within LEAN_MM of them
+BOUNDARY_MM = max(1e-3, 2.0 * LEAN_MM)
 #: without a network, a free edge with another free edge this close alongside is a gap
 ALONGSIDE_MM = 1.0
 #: without a network, a shared edge whose normals turn by more than this (the median along
 #: it, so that a local defect does not make a smooth edge a chine) is a chine or knuckle
 SHARP_DEG = 20.0
 #: with a network, a shell edge this close to (and along) a network edge lies on it
-ON_NETWORK_MM = 0.01
+ON_NETWORK_MM = max(0.01, 2.0 * LEAN_MM)
 #: with a network, a face this close to one of its points off the open boundary is part of
 #: the designed surface (the fit tolerance); other faces (caps) meet it at a designed angle
 TOUCH_MM = FIT_MM
@@ -292,7 +293,7 @@ def network_curves(network: Network) -> NetworkCurves:
     network points lie off the open boundary."""
     found = network_faces(network)
     graph = found.graph
-    sides = SideCurves(snapped(graph))
+    sides = SideCurves(snapped(graph), lean=0.0)
     mm = network.tolerances.mm_per_unit
     pieces = []
     for e in graph.edges:

@@ -18,9 +18,14 @@ from OCP.gp import gp_Pnt
 from scipy.interpolate import BSpline, make_interp_spline
 
 from hullcad.network.model import Network
+from hullcad.surface.interp import interpolate_run
+from hullcad.surface.lean import lean_curve
+from hullcad.tolerance import LEAN_MM
 
 #: knots of different curves closer than this (on [0, 1]) are one knot in make_compatible
 KNOT_MERGE = 1e-10
+#: a run is a graph over an axis when every chord is within acos(GRAPH_COS) of it
+GRAPH_COS = 0.7
 
 
 @dataclass(frozen=True, eq=False)
@@ -59,6 +64,27 @@ def chord_params(points: np.ndarray) -> np.ndarray:
     return np.concatenate([[0.0], np.cumsum(chords)])
 
 
+def run_steps(points: np.ndarray) -> np.ndarray:
+    """Parameter steps between a run's consecutive points: along the axis the run spans most
+    where it is a graph over that axis (every chord advances along it, at most
+    acos(GRAPH_COS) from it), so polynomial graphs (a waterline y(x), a station y(z)) are
+    reproduced exactly; else the chord lengths."""
+    d = np.diff(points, axis=0)
+    chords = np.linalg.norm(d, axis=1)
+    along = d[:, int(np.argmax(np.ptp(points, axis=0)))]
+    if np.all(along * along[0] > 0) and np.all(np.abs(along) >= GRAPH_COS * chords):
+        return np.abs(along)
+    return chords
+
+
+def curve_params(points: np.ndarray, cuts: Sequence[int]) -> np.ndarray:
+    """Each point's parameter: the cumulative :func:`run_steps` of the runs between
+    consecutive ``cuts`` (point indices: the ends and the knuckles)."""
+    chord_params(points)  # refuses coincident consecutive points
+    steps = [run_steps(points[a : b + 1]) for a, b in zip(cuts[:-1], cuts[1:], strict=True)]
+    return np.concatenate([[0.0], np.cumsum(np.concatenate(steps))])
+
+
 def polycurve_spline(points: np.ndarray, knuckles: Sequence[bool], degree: int = 3) -> CurveSpline:
     """The spline through every point: C2 between knuckles, a tangent break at each knuckle."""
     points = np.asarray(points, dtype=float).reshape(-1, 3)
@@ -67,8 +93,8 @@ def polycurve_spline(points: np.ndarray, knuckles: Sequence[bool], degree: int =
         raise ValueError("need at least 2 points and one knuckle flag per point")
     if not 1 <= degree <= Geom_BSplineCurve.MaxDegree_s():
         raise ValueError(f"degree {degree} out of range")
-    params = chord_params(points)
     cuts = [0] + [i for i in range(1, n - 1) if knuckles[i]] + [n - 1]
+    params = curve_params(points, cuts)
     runs = [
         _run_spline(points[a : b + 1], params[a : b + 1], degree)
         for a, b in zip(cuts[:-1], cuts[1:], strict=True)
@@ -80,7 +106,12 @@ def polycurve_spline(points: np.ndarray, knuckles: Sequence[bool], degree: int =
 def _run_spline(
     points: np.ndarray, params: np.ndarray, degree: int
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Poles, knots, mults of the interpolant of one knuckle-free run, at ``degree``."""
+    """Poles, knots, mults of the interpolant of one knuckle-free run, at ``degree``: the
+    shape-preserving cubic (:mod:`hullcad.surface.interp`) for degree 3."""
+    if degree == 3 and len(points) > 2:
+        flat, poles = interpolate_run(points, params)
+        knots, mults = np.unique(flat, return_counts=True)
+        return poles, knots, mults
     k = min(degree, len(points) - 1)
     bs = make_interp_spline(params, points, k=k)
     knots, mults = np.unique(bs.t, return_counts=True)
@@ -122,31 +153,75 @@ def segment(cs: CurveSpline, first: int, last: int) -> Geom_BSplineCurve:
 
 
 class SideCurves:
-    """Per-polycurve splines and cached, shared side pieces of a network."""
+    """Per-polycurve splines and cached, shared side pieces of a network.
 
-    def __init__(self, network: Network, degree: int = 3) -> None:
+    Two splines per polycurve: the designer's curve (the interpolant through every point,
+    :meth:`designed`) and the lean one sides are cut from (:meth:`spline`: approximated
+    with fewer knots within ``lean`` model units of the designer's, LEAN_MM by default;
+    ``lean=0`` keeps the interpolant). The lean one passes exactly through the points named
+    in ``held`` (per polycurve, point indices: the corners of the patches it bounds, so
+    that the curves meeting there still meet exactly), through every node of the curve
+    when ``held`` is None, and always through its ends and knuckles."""
+
+    def __init__(
+        self,
+        network: Network,
+        degree: int = 3,
+        lean: float | None = None,
+        held: dict[int, set[int]] | None = None,
+    ) -> None:
         self.network = network
         self.degree = degree
+        self.lean = network.tolerances.from_mm(LEAN_MM) if lean is None else lean
+        self.held = held
+        self._designed: dict[int, CurveSpline] = {}
         self._splines: dict[int, CurveSpline] = {}
         self._sides: dict[tuple[int, int, int], Geom_BSplineCurve] = {}
-        self._numpy: dict[int, BSpline] = {}
+        self._numpy: dict[tuple[int, bool], BSpline] = {}
 
-    def spline(self, curve: int) -> CurveSpline:
-        """The (cached) spline of polycurve ``curve``."""
-        cs = self._splines.get(curve)
+    def designed(self, curve: int) -> CurveSpline:
+        """The (cached) interpolant of polycurve ``curve``: the designer's curve."""
+        cs = self._designed.get(curve)
         if cs is None:
             pc = self.network.polycurves[curve]
             cs = polycurve_spline(pc.points, pc.knuckles, self.degree)
+            self._designed[curve] = cs
+        return cs
+
+    def spline(self, curve: int) -> CurveSpline:
+        """The (cached) lean spline of polycurve ``curve``, same parameters as designed."""
+        cs = self._splines.get(curve)
+        if cs is None:
+            cs = self.designed(curve)
+            if self.lean > 0:
+                pc = self.network.polycurves[curve]
+                nodes = sorted(
+                    {0, len(pc) - 1}
+                    | {i for i in range(len(pc)) if pc.knuckles[i]}
+                    | (
+                        {i for i in range(len(pc)) if pc.crossings[i]}
+                        if self.held is None
+                        else self.held.get(curve, set())
+                    )
+                )
+                poles, knots, mults, degree = to_numpy(cs.spline)
+                flat, lean = lean_curve(
+                    np.repeat(knots, mults), poles, cs.params[nodes], pc.points[nodes], self.lean
+                )
+                distinct, counts = np.unique(flat, return_counts=True)
+                cs = CurveSpline(from_numpy(lean, distinct, counts, degree), cs.params)
             self._splines[curve] = cs
         return cs
 
-    def numpy_spline(self, curve: int) -> BSpline:
-        """The (cached) spline of polycurve ``curve`` for vectorised evaluation."""
-        bs = self._numpy.get(curve)
+    def numpy_spline(self, curve: int, designed: bool = False) -> BSpline:
+        """The (cached) lean spline of polycurve ``curve`` (or the designer's) for
+        vectorised evaluation."""
+        bs = self._numpy.get((curve, designed))
         if bs is None:
-            poles, knots, mults, degree = to_numpy(self.spline(curve).spline)
+            cs = self.designed(curve) if designed else self.spline(curve)
+            poles, knots, mults, degree = to_numpy(cs.spline)
             bs = BSpline(np.repeat(knots, mults), poles, degree, extrapolate=False)
-            self._numpy[curve] = bs
+            self._numpy[(curve, designed)] = bs
         return bs
 
     def side(self, curve: int, first: int, last: int) -> Geom_BSplineCurve:

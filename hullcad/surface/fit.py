@@ -23,8 +23,13 @@ from scipy.sparse.linalg import splu
 
 from hullcad.surface.bspline import SurfaceNet, basis_ders
 
+#: the fairness energy (thin_plate or curvature_variation, set below)
+ENERGY = None
 #: weight of the fairness energy against matching the points, relative (by trace)
-FAIRNESS = 1e-4
+FAIRNESS = 0.1
+#: in a tangent-distance fit, the weight of the distance along the surface against along
+#: its normal (a little, so that the problem stays definite where the points are sparse)
+TANGENTIAL = 1e-6
 #: how strongly the rows next to conditioned sides stay where they are, against their
 #: target derivatives (relative), so that rows no condition reaches stay put
 RING_HOLD = 1e-6
@@ -103,8 +108,13 @@ def fit_interior(
     v: np.ndarray,
     planes: Planes | None = None,
     fairness: float = FAIRNESS,
+    normals: np.ndarray | None = None,
+    weights: np.ndarray | None = None,
 ) -> SurfaceNet:
-    """Interior poles near ``points`` at (u, v), fair, and meeting ``planes`` exactly."""
+    """Interior poles near ``points`` at (u, v), fair, and meeting ``planes`` exactly.
+    With ``normals`` (the surface's at each point's foot) the distance is measured mostly
+    along them (tangent distance: a point may slide along the surface, which the next
+    projection will find), so the fit does not hold on to poor parameters."""
     nu, nv, _ = net.poles.shape
     if nu < 3 or nv < 3:
         return net
@@ -121,20 +131,49 @@ def fit_interior(
     inner = inner.ravel()
     flat = net.poles.reshape(-1, 3)
     fixed = flat[~inner]
-    energy = thin_plate(net)
+    energy = ENERGY(net)
     k = csr_matrix(energy[inner][:, inner])
     rhs = -(energy[inner][:, ~inner] @ fixed)
     if len(points):
         b = net.basis(u, v)
+        if weights is not None:
+            b = csr_matrix(diags(np.sqrt(weights)) @ b)
+            points = points * np.sqrt(weights)[:, None]
         bi, bf = b[:, inner], b[:, ~inner]
         kb = csr_matrix(bi.T @ bi)
-        weight = fairness * kb.diagonal().sum() / max(k.diagonal().sum(), 1e-300)
+        weight = fairness * _typical(kb) / max(_typical(k), 1e-300)
+        if normals is not None:
+            solved = _tangent_solve(bi, points - bf @ fixed, normals, weight * k, weight * rhs)
+            out = flat.copy()
+            out[inner] = solved
+            return net.with_poles(out.reshape(nu, nv, 3))
         k = kb + weight * k
         rhs = bi.T @ (points - bf @ fixed) + weight * rhs
     solved = BandedCholesky(csr_matrix(k), (i1 - i0, j1 - j0)).solve(np.asarray(rhs))
     out = flat.copy()
     out[inner] = solved
     return net.with_poles(out.reshape(nu, nv, 3))
+
+
+def _tangent_solve(
+    b: csr_matrix, target: np.ndarray, normals: np.ndarray, fair: csr_matrix, fair_rhs: np.ndarray
+) -> np.ndarray:
+    """Poles (n, 3) minimising sum |M_k^(1/2) (B_k P - target_k)|^2 + P' fair P - 2 P' fair_rhs
+    with M_k = n n' + TANGENTIAL (I - n n'): mostly the distance along each normal."""
+    n = b.shape[1]
+    m = (1.0 - TANGENTIAL) * normals[:, :, None] * normals[:, None, :]
+    m += TANGENTIAL * np.eye(3)[None, :, :]
+    blocks = [[csr_matrix(b.T @ diags(m[:, a, c]) @ b) for c in range(3)] for a in range(3)]
+    for a in range(3):
+        blocks[a][a] = blocks[a][a] + fair
+    rhs = np.concatenate(
+        [
+            b.T @ np.einsum("kc,kc->k", m[:, a, :], target) + np.asarray(fair_rhs)[:, a]
+            for a in range(3)
+        ]
+    )
+    solved = splu(bmat(blocks).tocsc()).solve(rhs)
+    return solved.reshape(3, n).T
 
 
 def _ring(nu: int, nv: int, sides: set[int]) -> np.ndarray:
@@ -213,3 +252,30 @@ class BandedCholesky:
         out = np.empty_like(rhs, dtype=float)
         out[self.order] = cho_solve_banded((self.factor, False), rhs[self.order])
         return out
+
+
+def curvature_variation(net: SurfaceNet) -> csr_matrix:
+    """K with poles . K poles the integral of the squared third derivatives along the
+    parameter lines (S_uuu and S_vvv, parameters scaled to lengths along the sides): zero on
+    surfaces quadratic in each parameter, so a bulge that is the same from one section to
+    the next costs nothing (the thin-plate energy flattens it between the curves: pillows)
+    and Wigley's biquadratic hull is fair as it is."""
+    lu, lv = lengths(net)
+    u0, u1, v0, v1 = net.bounds
+    su, sv = lu / (u1 - u0), lv / (v1 - v0)
+    gu = [gram(net.uknots, net.udegree, d) for d in (0, 3)]
+    gv = [gram(net.vknots, net.vdegree, d) for d in (0, 3)]
+    energy = kron(gu[1], gv[0]) / su**6 + kron(gu[0], gv[1]) / sv**6
+    return csr_matrix(energy * (su * sv))
+
+
+ENERGY = curvature_variation
+
+
+def _typical(k: csr_matrix) -> float:
+    """A matrix's typical diagonal entry (the median of the non-zero ones): the scale that
+    balances fairness against the points, which the largest entries (short knot spans, an
+    energy of third derivatives grows as span^-5) must not set."""
+    d = np.abs(k.diagonal())
+    d = d[d > 0]
+    return float(np.median(d)) if len(d) else 0.0

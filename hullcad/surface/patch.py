@@ -21,6 +21,7 @@ from hullcad.network.faces import Faces
 from hullcad.network.graph import CurveGraph
 from hullcad.network.model import Network
 from hullcad.partition.model import Partition, Region, TriangleMode
+from hullcad.surface.adapt import adapt
 from hullcad.surface.bspline import SurfaceNet, from_net
 from hullcad.surface.conditions import Condition, as_condition
 from hullcad.surface.continuity import (
@@ -32,14 +33,14 @@ from hullcad.surface.continuity import (
     normal_field,
     singular_ends,
 )
+from hullcad.surface.coons import coons
 from hullcad.surface.curves import SideCurves
-from hullcad.surface.rounds import refit, start_fit
+from hullcad.surface.param import CURVE_SAMPLES, region_data
+from hullcad.surface.rounds import Fitted, refit, start_fit
 from hullcad.surface.split import Quad, make_four, split_around_point
 from hullcad.tolerance import G1_DEG
 
 SideRef = tuple[int, int, int]  # polycurve, first point, last point
-#: samples of an interior curve's spline between two of its points, fitted like points
-CURVE_SAMPLES = 3
 #: near a node where the network has no tangent plane, the part of the adjacent edge
 #: (this fraction of it) within which the two patches turn to each other
 SINGULAR_REACH = 0.02
@@ -97,7 +98,8 @@ def curve_samples(faces: Faces, sides: SideCurves, region: Region) -> np.ndarray
     out = []
     for e in faces.graph.edges:
         if int(df[2 * e.id]) in inside and int(df[2 * e.id + 1]) in inside:
-            spline, params = sides.numpy_spline(e.curve), sides.spline(e.curve).params
+            spline = sides.numpy_spline(e.curve, designed=True)
+            params = sides.designed(e.curve).params
             t = params[e.first : e.last + 1]
             f = np.arange(1, CURVE_SAMPLES + 1) / (CURVE_SAMPLES + 1)
             out.append(spline((t[:-1, None] + f[None, :] * np.diff(t)[:, None]).ravel()))
@@ -120,7 +122,7 @@ def snapped(graph: CurveGraph) -> Network:
 
 def side_key(sides: SideCurves, ref: SideRef) -> SideKey:
     """The key of a network side: its polycurve and the parameters of its end points."""
-    params = sides.spline(ref[0]).params
+    params = sides.designed(ref[0]).params
     return SideKey(("curve", ref[0]), float(params[ref[1]]), float(params[ref[2]]))
 
 
@@ -135,7 +137,17 @@ def region_quads(
     between = curve_samples(faces, sides, region)
     n = len(curves)
     if n == 4:
-        return refs, [Quad(tuple(curves), tuple(keys), inner, between)]
+        data = region_data(faces, sides, region)
+        c = data.count
+        return refs, [
+            Quad(
+                tuple(curves),
+                tuple(keys),
+                data.points[:c],
+                data.points[c:],
+                (data.u, data.v),
+            )
+        ]
     if n < 3 or (n == 3 and triangles == "degenerate"):
         four, four_keys = make_four(curves, keys)
         return refs, [Quad(tuple(four), tuple(four_keys), inner, between)]
@@ -150,7 +162,7 @@ def curve_sharpness(faces: Faces, sides: SideCurves) -> Callable[[Hashable], Cal
         if not (isinstance(curve, tuple) and curve[0] == "curve"):
             return lambda t: np.zeros(np.shape(t), dtype=bool)
         c = curve[1]
-        params = sides.spline(c).params
+        params = sides.designed(c).params
         edges = g.curve_edges[c]
         lo = np.array([params[g.edges[e].first] for e in edges])
         hi = np.array([params[g.edges[e].last] for e in edges])
@@ -166,9 +178,23 @@ def curve_sharpness(faces: Faces, sides: SideCurves) -> Callable[[Hashable], Cal
     return of
 
 
-def build_patches(partition: Partition, faces: Faces, tolerance: float) -> list[Patch]:
-    """The patches of a layout, every side built once and shared by its neighbours."""
-    sides = SideCurves(snapped(faces.graph))
+def layout_sides(partition: Partition, faces: Faces) -> SideCurves:
+    """The network's side curves for a layout: lean, each through the corners of the
+    regions it bounds exactly (where other side curves meet it)."""
+    held: dict[int, set[int]] = {}
+    for region in partition.regions:
+        for chain in region.sides:
+            curve, first, last = side_ref(faces.graph, chain)
+            held.setdefault(curve, set()).update((first, last))
+    return SideCurves(snapped(faces.graph), held=held)
+
+
+def build_patches(
+    partition: Partition, faces: Faces, tolerance: float, sides: SideCurves | None = None
+) -> list[Patch]:
+    """The patches of a layout, every side built once and shared by its neighbours (from
+    ``sides``, :func:`layout_sides` by default)."""
+    sides = layout_sides(partition, faces) if sides is None else sides
     made: list[tuple[str, Region, tuple[SideRef, ...], Quad]] = []
     for k, region in enumerate(partition.regions):
         refs, quads = region_quads(sides, faces, region, partition.triangles, f"spoke_{k}")
@@ -177,8 +203,8 @@ def build_patches(partition: Partition, faces: Faces, tolerance: float) -> list[
             made.append((name, region, refs, quad))
     first = []
     for _, _, _, quad in made:
-        fitted = start_fit(quad.curves, quad.data)
-        first.append(refit(fitted, quad.data, tolerance, [])[0])
+        fitted = start_at(quad.curves, quad.data, quad.params)
+        first.append(adapt(fitted, quad.data, tolerance, count=len(quad.interior)))
     keys = [quad.keys for _, _, _, quad in made]
     sharp = curve_sharpness(faces, sides)
     conditions: list[list[Condition]] = [[] for _ in made]
@@ -204,6 +230,19 @@ def build_patches(partition: Partition, faces: Faces, tolerance: float) -> list[
         patch = Patch(name, region, surface, refs, quad.interior, deviation, fitted.net, quad.keys)
         out.append(replace(patch, field_deg=worst, singular=tuple(odd[k])))
     return out
+
+
+def start_at(
+    curves: tuple, data: np.ndarray, params: tuple[np.ndarray, np.ndarray] | None
+) -> Fitted:
+    """The Coons patch of the four sides and the points' parameters on it: ``params`` (the
+    curves' own, :mod:`hullcad.surface.param`) or, without them, their projections."""
+    if params is None:
+        return start_fit(curves, data)
+    net = coons(curves)
+    u, v = params
+    distance = np.linalg.norm(net.evaluate(u, v) - data, axis=1) if len(data) else np.zeros(0)
+    return Fitted(net, np.array(u, float), np.array(v, float), distance)
 
 
 def singular_nodes(patches: list[Patch], mm_per_unit: float = 1.0) -> list[dict[str, object]]:
@@ -234,7 +273,7 @@ def seam_nodes(seam: Seam, faces: Faces, sides: SideCurves) -> np.ndarray:
     inside: list[float] = []
     if isinstance(seam.curve, tuple) and seam.curve[0] == "curve":
         g = faces.graph
-        params = sides.spline(seam.curve[1]).params
+        params = sides.designed(seam.curve[1]).params
         ends = {float(params[g.edges[e].first]) for e in g.curve_edges[seam.curve[1]]}
         inside = [t for t in ends if seam.lo < t < seam.hi]
     return np.array(sorted([seam.lo, seam.hi, *inside]))

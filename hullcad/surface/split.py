@@ -36,6 +36,9 @@ class Quad:
     interior: np.ndarray
     #: points of the interior curves between the network's points
     between: np.ndarray
+    #: the (u, v) to start the fit from, one per point of :attr:`data`; None: projections
+    #: onto the Coons patch
+    params: tuple[np.ndarray, np.ndarray] | None = None
 
     @property
     def data(self) -> np.ndarray:

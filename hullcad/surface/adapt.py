@@ -1,0 +1,106 @@
+"""Fit a patch with the fewest knots: parameters corrected first, knots only where needed.
+
+Each round fits the interior poles to the points at their parameters and moves every point's
+parameters to its foot on the new surface (parameter correction), until the fit stops
+improving; only then are knots added, in the spans that hold a point still farther than
+the tolerance. A surface that can follow the points with the knots it has (Wigley's one
+span) is not refined because its first parameters were poor.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from hullcad.surface.conditions import Condition, plane_conditions
+from hullcad.surface.fit import fit_interior
+from hullcad.surface.project import project
+from hullcad.surface.rounds import Fitted, _insert, _mid_spans
+
+#: parameter corrections at most per round of knots
+CORRECTIONS = 12
+#: corrections stop when the RMS distance falls by less than this share
+SETTLED = 0.02
+#: rounds of knot insertion at most
+KNOT_ROUNDS = 12
+#: the weight of a curve sample between two network points, against a point's: the points
+#: are the designer's, the samples an interpolant's estimate between them
+SAMPLE_WEIGHT = 0.1
+#: poles a patch may have at most (both directions together)
+MAX_POLES = 12000
+
+
+def corrected(
+    fitted: Fitted,
+    points: np.ndarray,
+    first: Fitted,
+    conditions: list[Condition],
+    weights: np.ndarray | None = None,
+) -> Fitted:
+    """Fit and correct parameters until the RMS distance settles: point-distance steps
+    (robust from a rough start) until they stop gaining, then tangent-distance steps
+    (Gauss-Newton on poles and parameters together: fast near the answer) while they gain."""
+    tangent = False
+    for _ in range(CORRECTIONS):
+        planes = plane_conditions(fitted.net, first.net, conditions) if conditions else None
+        normals = fitted.net.normals(fitted.u, fitted.v) if tangent and len(points) else None
+        trial = _step(fitted, points, planes, normals, weights)
+        before, now = _rms(fitted), _rms(trial)
+        if tangent and now > before:
+            return fitted  # the tangent step overshoots: the point-distance fit is settled
+        fitted = trial
+        if now >= (1.0 - SETTLED) * before:
+            if tangent:
+                break
+            tangent = True  # point-distance steps have settled: finish with tangent steps
+    return fitted
+
+
+def _rms(fitted: Fitted) -> float:
+    return float(np.sqrt(np.mean(fitted.distance**2))) if len(fitted.distance) else 0.0
+
+
+def _step(
+    fitted: Fitted,
+    points: np.ndarray,
+    planes: object,
+    normals: np.ndarray | None,
+    weights: np.ndarray | None,
+) -> Fitted:
+    """One fit (tangent distance with ``normals``, else point distance) and the points'
+    projections onto it from their last parameters."""
+    net = fit_interior(
+        fitted.net, points, fitted.u, fitted.v, planes, normals=normals, weights=weights
+    )
+    proj = project(net, points, start=(fitted.u, fitted.v))
+    return Fitted(net, proj.u, proj.v, proj.distance)
+
+
+def adapt(
+    fitted: Fitted,
+    points: np.ndarray,
+    tolerance: float,
+    conditions: list[Condition] | None = None,
+    count: int | None = None,
+) -> Fitted:
+    """Corrected fits, knots added where points are missed, within MAX_POLES. The first
+    ``count`` points are the network's own; the rest (samples of its curves between them)
+    weigh SAMPLE_WEIGHT each."""
+    conditions = conditions or []
+    first = fitted
+    weights = np.ones(len(points))
+    if count is not None:
+        weights[count:] = SAMPLE_WEIGHT
+    for _ in range(KNOT_ROUNDS):
+        fitted = corrected(fitted, points, first, conditions, weights)
+        bad = fitted.distance > tolerance
+        if not bad.any():
+            break
+        new_u = _mid_spans(fitted.net.uknots, fitted.u[bad])
+        new_v = _mid_spans(fitted.net.vknots, fitted.v[bad])
+        nu, nv, _ = fitted.net.poles.shape
+        if (nu + len(new_u)) * (nv + len(new_v)) > MAX_POLES or not (len(new_u) + len(new_v)):
+            break
+        fitted = _insert(_insert(fitted, "u", new_u), "v", new_v)
+    return replace(fitted)
