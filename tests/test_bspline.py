@@ -40,7 +40,9 @@ def test_derivatives_match_occ(net: SurfaceNet) -> None:
         mine = [d[0, 0, k], d[1, 0, k], d[0, 1, k], d[2, 0, k], d[0, 2, k], d[1, 1, k]]
         for a, b in zip(occ, mine, strict=True):
             np.testing.assert_allclose(b, a, atol=1e-9)
-    np.testing.assert_allclose(net.basis(u, v, 1, 0) @ net.poles.reshape(-1, 3), d[1, 0])
+    np.testing.assert_allclose(
+        net.basis(u, v, 1, 0) @ net.poles.reshape(-1, 3), d[1, 0], atol=1e-12
+    )
     np.testing.assert_array_equal(to_net(surface).poles, net.poles)
 
 

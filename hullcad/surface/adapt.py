@@ -9,8 +9,6 @@ span) is not refined because its first parameters were poor.
 
 from __future__ import annotations
 
-from dataclasses import replace
-
 import numpy as np
 
 from hullcad.surface.conditions import Condition, plane_conditions
@@ -86,7 +84,9 @@ def adapt(
 ) -> Fitted:
     """Corrected fits, knots added where points are missed, within MAX_POLES. The first
     ``count`` points are the network's own; the rest (samples of its curves between them)
-    weigh SAMPLE_WEIGHT each."""
+    weigh SAMPLE_WEIGHT each. Knots go where points are missed, in u, in v or both, which
+    ever a trial fit shows gains the most per pole added: a bilge missed everywhere along
+    the hull wants knots across it, not along it."""
     conditions = conditions or []
     first = fitted
     weights = np.ones(len(points))
@@ -97,10 +97,41 @@ def adapt(
         bad = fitted.distance > tolerance
         if not bad.any():
             break
-        new_u = _mid_spans(fitted.net.uknots, fitted.u[bad])
-        new_v = _mid_spans(fitted.net.vknots, fitted.v[bad])
-        nu, nv, _ = fitted.net.poles.shape
-        if (nu + len(new_u)) * (nv + len(new_v)) > MAX_POLES or not (len(new_u) + len(new_v)):
+        refined = _refined(fitted, points, bad, tolerance, conditions, first, weights)
+        if refined is None:
             break
-        fitted = _insert(_insert(fitted, "u", new_u), "v", new_v)
-    return replace(fitted)
+        fitted = refined
+    return fitted
+
+
+def _excess(fitted: Fitted, tolerance: float) -> float:
+    """How far the points are beyond the tolerance, squared and summed."""
+    return float(np.sum(np.maximum(fitted.distance - tolerance, 0.0) ** 2))
+
+
+def _refined(
+    fitted: Fitted,
+    points: np.ndarray,
+    bad: np.ndarray,
+    tolerance: float,
+    conditions: list[Condition],
+    first: Fitted,
+    weights: np.ndarray,
+) -> Fitted | None:
+    """The surface with knots added in the spans of the points missed: in u, v or both,
+    by the most gain per pole in a trial fit; None when no split fits the pole budget."""
+    new_u = _mid_spans(fitted.net.uknots, fitted.u[bad])
+    new_v = _mid_spans(fitted.net.vknots, fitted.v[bad])
+    nu, nv, _ = fitted.net.poles.shape
+    before = _excess(fitted, tolerance)
+    best, best_gain = None, -np.inf
+    for add_u, add_v in ((new_u, new_v[:0]), (new_u[:0], new_v), (new_u, new_v)):
+        added = (nu + len(add_u)) * (nv + len(add_v)) - nu * nv
+        if not added or nu * nv + added > MAX_POLES:
+            continue
+        trial = _insert(_insert(fitted, "u", add_u), "v", add_v)
+        planes = plane_conditions(trial.net, first.net, conditions) if conditions else None
+        gain = (before - _excess(_step(trial, points, planes, None, weights), tolerance)) / added
+        if gain > best_gain:
+            best, best_gain = trial, gain
+    return best

@@ -127,11 +127,14 @@ class SurfaceNet:
         p, q = self.udegree, self.vdegree
         iu = (su - p)[:, None] + np.arange(p + 1)[None, :]
         iv = (sv - q)[:, None] + np.arange(q + 1)[None, :]
-        near = self.poles[iu[:, :, None], iv[:, None, :]]  # (m, p+1, q+1, 3)
-        out = np.zeros((nder + 1, nder + 1, len(su), 3))
+        m = len(su)
+        near = self.poles[iu[:, :, None], iv[:, None, :]].reshape(m, p + 1, (q + 1) * 3)
+        out = np.zeros((nder + 1, nder + 1, m, 3))
         for k in range(nder + 1):
+            # contract u first (batched matmul), then v: far fewer operations than 4D einsums
+            along = np.matmul(bu[:, k, None, :], near).reshape(m, q + 1, 3)
             for ll in range(nder + 1 - k):
-                out[k, ll] = np.einsum("ma,mb,mabc->mc", bu[:, k], bv[:, ll], near)
+                out[k, ll] = np.matmul(bv[:, ll, None, :], along)[:, 0, :]
         return out
 
     def evaluate(self, u: np.ndarray, v: np.ndarray) -> np.ndarray:

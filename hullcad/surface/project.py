@@ -21,7 +21,7 @@ SAMPLES_PER_SPAN = 3
 MIN_GRID = 24
 #: Gauss-Newton rounds; they stop early once every step is below STEP_STOP of the domain
 ROUNDS = 30
-STEP_STOP = 1e-13
+STEP_STOP = 1e-10
 #: times a step is halved at most when it does not bring the point closer
 HALVINGS = 6
 
@@ -79,6 +79,21 @@ def project(
     )
     u, v = refine(net, points, u, v)
     dist = np.linalg.norm(net.evaluate(u, v) - points, axis=1)
+    # a foot on the boundary may be a local minimum there, the nearest point inside: look
+    # again from the nearest inner grid sample, and keep the nearer
+    u0, u1, v0, v1 = net.bounds
+    edge = (np.isin(u, (u0, u1)) | np.isin(v, (v0, v1))) & (dist > 0.0)
+    if edge.any():
+        gu, gv = grid_params(net)
+        inner = ~(np.isin(gu, (u0, u1)) | np.isin(gv, (v0, v1)))
+        if inner.any():
+            gu, gv = gu[inner], gv[inner]
+            _, nearest = cKDTree(net.evaluate(gu, gv)).query(points[edge])
+            au, av = refine(net, points[edge], gu[nearest], gv[nearest])
+            again = np.linalg.norm(net.evaluate(au, av) - points[edge], axis=1)
+            better = again < dist[edge]
+            idx = np.flatnonzero(edge)[better]
+            u[idx], v[idx], dist[idx] = au[better], av[better], again[better]
     return Projection(u, v, dist)
 
 
@@ -101,16 +116,17 @@ def refine(
         before = (r * r).sum(1)
         nu, nv = _step(d[1, 0], d[0, 1], r, u[idx], v[idx], (u0, u1, v0, v1))
         du, dv = nu - u[idx], nv - v[idx]
-        for _ in range(HALVINGS):
-            after = ((net.evaluate(nu, nv) - pts) ** 2).sum(1)
-            worse = after > before
-            if not worse.any():
+        # halve the steps that do not bring their point closer, re-evaluating only those
+        trying = np.arange(len(idx))
+        for _ in range(HALVINGS + 1):
+            at = (u[idx[trying]] + du[trying], v[idx[trying]] + dv[trying])
+            after = ((net.evaluate(*at) - pts[trying]) ** 2).sum(1)
+            trying = trying[after > before[trying]]
+            if not len(trying):
                 break
-            du, dv = np.where(worse, du / 2, du), np.where(worse, dv / 2, dv)
-            nu, nv = u[idx] + du, v[idx] + dv
-        else:
-            keep = ((net.evaluate(nu, nv) - pts) ** 2).sum(1) > before
-            du, dv = np.where(keep, 0.0, du), np.where(keep, 0.0, dv)
+            du[trying] /= 2
+            dv[trying] /= 2
+        du[trying], dv[trying] = 0.0, 0.0  # no step found that helps: stay
         u[idx], v[idx] = u[idx] + du, v[idx] + dv
         active[idx] = np.maximum(np.abs(du), np.abs(dv)) > STEP_STOP * span
     return u, v
