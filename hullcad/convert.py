@@ -36,9 +36,11 @@ from hullcad.exchange import (
     write_step,
 )
 from hullcad.network import Faces, Network, faces_of
-from hullcad.partition import Method, Partition, TriangleMode, partition
+from hullcad.partition import Method, Partition, TriangleMode
+from hullcad.surface.adapt import MAX_POLES
 from hullcad.surface.curves import SideCurves
-from hullcad.surface.patch import Patch, build_patches, layout_sides, singular_nodes
+from hullcad.surface.feasible import fitted_layout
+from hullcad.surface.patch import Patch, build_patches, singular_nodes
 from hullcad.threads import one_blas_thread
 from hullcad.tolerance import FIT_MM
 
@@ -105,9 +107,15 @@ def convert(
     mirror: bool = False,
     close: bool = False,
     stage: Callable[[str], None] = lambda name: None,
+    fit_tol_mm: float = FIT_MM,
+    max_poles: int = MAX_POLES,
+    fit_limits: bool = True,
 ) -> Conversion:
     """Network to sewn shell (closed into a solid with ``close``); ``stage`` is told each
-    stage's name as it starts."""
+    stage's name as it starts. Every network point and curve sample is fitted within
+    ``fit_tol_mm`` (aiming at FIT_AIM of it), each patch with at most ``max_poles`` poles;
+    with ``fit_limits`` (the exact method) a region that cannot be fitted so is not one
+    patch: the layout is solved again without it."""
     seconds: dict[str, float] = {}
 
     def timed(name: str, fn: Callable[[], Any]) -> Any:
@@ -119,13 +127,24 @@ def convert(
 
     tol = network.tolerances
     found: Faces = timed("faces", lambda: faces_of(network))
-    layout: Partition = timed(
-        "partition",
-        lambda: partition(found, method, time_limit=time_limit, triangles=triangles, seed=seed),
+    fit = tol.from_mm(fit_tol_mm) * FIT_AIM
+    stage("partition")
+    fitted = fitted_layout(
+        found,
+        method,
+        fit,
+        max_poles,
+        time_limit=time_limit,
+        triangles=triangles,
+        seed=seed,
+        limits=fit_limits,
     )
-    fit = tol.from_mm(FIT_MM) * FIT_AIM
-    sides = layout_sides(layout, found)
-    patches: list[Patch] = timed("surfaces", lambda: build_patches(layout, found, fit, sides))
+    layout, sides = fitted.partition, fitted.sides
+    seconds["partition"] = round(fitted.partition_seconds, 3)
+    patches: list[Patch] = timed(
+        "surfaces", lambda: build_patches(layout, found, fit, sides, fitted.fits)
+    )
+    seconds["surfaces"] = round(seconds["surfaces"] + fitted.fit_seconds, 3)
     sew_tol = sewing_tolerance(network)
 
     def sew_all() -> tuple[SewResult, SewResult]:
@@ -156,6 +175,23 @@ def convert(
         "patches": len(patches),
         "lower_bound": layout.lower_bound,
         "optimal": layout.optimal,
+        "poles": sum(p.surface.NbUPoles() * p.surface.NbVPoles() for p in patches),
+        "fit_limits": {
+            "on": fit_limits,
+            "fit_tol_mm": fit_tol_mm,
+            "max_poles": max_poles,
+            "layouts": fitted.rounds,
+            "forbidden_regions": fitted.forbidden,
+            "unfitted_regions": [
+                {
+                    "faces": len(v.region),
+                    "worst_mm": tol.to_mm(v.worst),
+                    "poles": v.poles,
+                    "fold_deg": round(v.fold, 2),
+                }
+                for v in fitted.failed
+            ],
+        },
         "sewing_tolerance": sew_tol,
         "mirror": mirror,
         "close": close,

@@ -7,6 +7,7 @@ exporters), :func:`recursive` (thesis 3.3.1), :func:`genetic` (thesis 3.3.2, 4.2
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Literal
 
 from hullcad.network.faces import Faces
@@ -29,8 +30,10 @@ def partition(
     seed: int | None = None,
     time_limit: float = 30.0,
     triangles: TriangleMode = "split",
+    forbid: Sequence[frozenset[int]] = (),
 ) -> Partition:
-    """Run one method with its options; GA and joint default to seed 0."""
+    """Run one method with its options; GA and joint default to seed 0. ``forbid`` (exact
+    only): face sets no region may hold all of."""
     if method == "split":
         return split(faces, triangles)
     if method == "recursive":
@@ -40,7 +43,7 @@ def partition(
     if method == "joint":
         return joint(faces, max_combs=max_combs, seed=seed or 0, triangles=triangles)
     if method == "exact":
-        return exact(faces, time_limit=time_limit, triangles=triangles)
+        return exact(faces, time_limit=time_limit, triangles=triangles, forbid=forbid)
     raise ValueError(f"unknown method {method!r}; one of {', '.join(METHODS)}")
 
 

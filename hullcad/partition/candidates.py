@@ -11,6 +11,7 @@ preorder that is one cumulative sum per loop, so thousands of columns are made a
 from __future__ import annotations
 
 from collections import defaultdict
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -107,6 +108,19 @@ class Candidates:
         self.edge_child = np.full(len(faces.graph.edges), -1)
         child = np.flatnonzero(self.tree.parent >= 0)
         self.edge_child[self.tree.parent_dart[child] >> 1] = child
+
+    def forbid(self, regions: Sequence[frozenset[int]]) -> None:
+        """No loop that holds all the faces of one of ``regions`` (faces that one patch
+        cannot fit, a priori no more so with more faces around them) bounds a candidate."""
+        regions = [r for r in regions if len(r) > 1]
+        if not regions:
+            return
+        w = np.zeros((self.tree.orbits, len(regions)))
+        for k, faces in enumerate(regions):
+            w[sorted(faces), k] = 1.0
+        held = self.loops.sums(self.chains.prefix(potential(self.tree, w))) * self.sign[:, None]
+        sizes = np.array([len(r) for r in regions], float)
+        self.alive &= ~(held >= sizes[None, :] - 0.5).any(axis=1)
 
     def pool(self, domain: int) -> Pool:
         """The loops of one domain."""

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -181,8 +182,14 @@ def _finish(cands: Candidates, dom: _Domain, seconds: float) -> None:
         dom.lower = dom.best
 
 
-def exact(faces: Faces, time_limit: float = 30.0, triangles: TriangleMode = "split") -> Partition:
-    """Fewest patches, with a proven lower bound (optimal when the two meet)."""
+def exact(
+    faces: Faces,
+    time_limit: float = 30.0,
+    triangles: TriangleMode = "split",
+    forbid: Sequence[frozenset[int]] = (),
+) -> Partition:
+    """Fewest patches, with a proven lower bound (optimal when the two meet); no region holds
+    all the faces of one of the ``forbid`` sets (regions one patch cannot fit)."""
     start = time.perf_counter()
     groups = domains(faces)
     n_faces = len(faces.faces)
@@ -190,6 +197,7 @@ def exact(faces: Faces, time_limit: float = 30.0, triangles: TriangleMode = "spl
     for k, group in enumerate(groups):
         dom_of_face[list(group)] = k
     cands = Candidates(faces, dom_of_face, triangles)
+    cands.forbid(forbid)
     doms = []
     for k, group in enumerate(groups):
         members = np.array(sorted(group))

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from hullcad.surface.bspline import SurfaceNet
 from hullcad.surface.conditions import Condition, plane_conditions
 from hullcad.surface.fit import fit_interior
 from hullcad.surface.project import project
@@ -25,8 +26,10 @@ KNOT_ROUNDS = 12
 #: the weight of a curve sample between two network points, against a point's: the points
 #: are the designer's, the samples an interpolant's estimate between them
 SAMPLE_WEIGHT = 0.1
-#: poles a patch may have at most (both directions together)
-MAX_POLES = 12000
+#: a parameter line turning more than this (degrees) between neighbouring samples is a fold
+FOLD_DEG = 30.0
+#: poles a patch may have at most by default (both directions together)
+MAX_POLES = 4000
 
 
 def corrected(
@@ -81,8 +84,9 @@ def adapt(
     tolerance: float,
     conditions: list[Condition] | None = None,
     count: int | None = None,
+    budget: int = MAX_POLES,
 ) -> Fitted:
-    """Corrected fits, knots added where points are missed, within MAX_POLES. The first
+    """Corrected fits, knots added where points are missed, within ``budget`` poles. The first
     ``count`` points are the network's own; the rest (samples of its curves between them)
     weigh SAMPLE_WEIGHT each. Knots go where points are missed, in u, in v or both, which
     ever a trial fit shows gains the most per pole added: a bilge missed everywhere along
@@ -97,7 +101,7 @@ def adapt(
         bad = fitted.distance > tolerance
         if not bad.any():
             break
-        refined = _refined(fitted, points, bad, tolerance, conditions, first, weights)
+        refined = _refined(fitted, points, bad, tolerance, conditions, first, weights, budget)
         if refined is None:
             break
         fitted = refined
@@ -117,6 +121,7 @@ def _refined(
     conditions: list[Condition],
     first: Fitted,
     weights: np.ndarray,
+    budget: int,
 ) -> Fitted | None:
     """The surface with knots added in the spans of the points missed: in u, v or both,
     by the most gain per pole in a trial fit; None when no split fits the pole budget."""
@@ -127,11 +132,37 @@ def _refined(
     best, best_gain = None, -np.inf
     for add_u, add_v in ((new_u, new_v[:0]), (new_u[:0], new_v), (new_u, new_v)):
         added = (nu + len(add_u)) * (nv + len(add_v)) - nu * nv
-        if not added or nu * nv + added > MAX_POLES:
+        if not added or nu * nv + added > budget:
             continue
         trial = _insert(_insert(fitted, "u", add_u), "v", add_v)
         planes = plane_conditions(trial.net, first.net, conditions) if conditions else None
-        gain = (before - _excess(_step(trial, points, planes, None, weights), tolerance)) / added
+        net = fit_interior(trial.net, points, trial.u, trial.v, planes, weights=weights)
+        at = np.linalg.norm(net.evaluate(trial.u, trial.v) - points, axis=1)
+        gain = (before - _excess(Fitted(net, trial.u, trial.v, at), tolerance)) / added
         if gain > best_gain:
             best, best_gain = trial, gain
     return best
+
+
+def fold_deg(net: SurfaceNet, per_span: int = 4) -> float:
+    """The largest turn (degrees) of a parameter line's tangent between neighbouring samples
+    (``per_span`` per knot span each way): a fold or kink in the patch shows as a turn far
+    beyond what its shape needs between samples that close."""
+    u0, u1, v0, v1 = net.bounds
+
+    def axis(knots: np.ndarray, hi: float) -> np.ndarray:
+        k = np.unique(knots)
+        pairs = zip(k[:-1], k[1:], strict=True)
+        steps = [np.linspace(a, b, per_span, endpoint=False) for a, b in pairs]
+        return np.concatenate([*steps, [hi]])
+
+    gu, gv = axis(net.uknots, u1), axis(net.vknots, v1)
+    uu, vv = np.meshgrid(gu, gv, indexing="ij")
+    d = net.derivatives(uu.ravel(), vv.ravel(), 1)
+    worst = 1.0
+    for tangent, along in ((d[1, 0], 0), (d[0, 1], 1)):
+        t = tangent.reshape(len(gu), len(gv), 3)
+        t = t / np.maximum(np.linalg.norm(t, axis=2, keepdims=True), 1e-300)
+        a, b = (t[1:], t[:-1]) if along == 0 else (t[:, 1:], t[:, :-1])
+        worst = min(worst, float(np.einsum("ijk,ijk->ij", a, b).min(initial=1.0)))
+    return float(np.degrees(np.arccos(np.clip(worst, -1.0, 1.0))))

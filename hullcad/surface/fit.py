@@ -143,7 +143,9 @@ def fit_interior(
         kb = csr_matrix(bi.T @ bi)
         weight = fairness * _typical(kb) / max(_typical(k), 1e-300)
         if normals is not None:
-            solved = _tangent_solve(bi, points - bf @ fixed, normals, weight * k, weight * rhs)
+            solved = _tangent_solve(
+                bi, points - bf @ fixed, normals, weight * k, weight * rhs, (i1 - i0, j1 - j0)
+            )
             out = flat.copy()
             out[inner] = solved
             return net.with_poles(out.reshape(nu, nv, 3))
@@ -156,24 +158,37 @@ def fit_interior(
 
 
 def _tangent_solve(
-    b: csr_matrix, target: np.ndarray, normals: np.ndarray, fair: csr_matrix, fair_rhs: np.ndarray
+    b: csr_matrix,
+    target: np.ndarray,
+    normals: np.ndarray,
+    fair: csr_matrix,
+    fair_rhs: np.ndarray,
+    grid: tuple[int, int],
 ) -> np.ndarray:
     """Poles (n, 3) minimising sum |M_k^(1/2) (B_k P - target_k)|^2 + P' fair P - 2 P' fair_rhs
-    with M_k = n n' + TANGENTIAL (I - n n'): mostly the distance along each normal."""
+    with M_k = n n' + TANGENTIAL (I - n n'): mostly the distance along each normal. The
+    3n unknowns are interleaved (a pole's x, y, z together) so the system keeps the band of
+    the grid of poles (banded Cholesky)."""
     n = b.shape[1]
     m = (1.0 - TANGENTIAL) * normals[:, :, None] * normals[:, None, :]
     m += TANGENTIAL * np.eye(3)[None, :, :]
     blocks = [[csr_matrix(b.T @ diags(m[:, a, c]) @ b) for c in range(3)] for a in range(3)]
     for a in range(3):
         blocks[a][a] = blocks[a][a] + fair
-    rhs = np.concatenate(
+    rhs = np.stack(
         [
             b.T @ np.einsum("kc,kc->k", m[:, a, :], target) + np.asarray(fair_rhs)[:, a]
             for a in range(3)
-        ]
+        ],
+        axis=1,
     )
-    solved = splu(bmat(blocks).tocsc()).solve(rhs)
-    return solved.reshape(3, n).T
+    big = bmat(blocks).tocsr()
+    # unknown (coordinate a, pole i) sits at 3 * i + a
+    perm = np.arange(3 * n).reshape(3, n).T.ravel()
+    inter = csr_matrix(big[perm][:, perm])
+    ni, nj = grid
+    solved = BandedCholesky(inter, (ni, nj), block=3).solve(rhs.ravel())
+    return solved.reshape(n, 3)
 
 
 def _ring(nu: int, nv: int, sides: set[int]) -> np.ndarray:
@@ -228,15 +243,17 @@ def _fit_rows(net: SurfaceNet, planes: Planes, ring: np.ndarray) -> np.ndarray:
 
 
 class BandedCholesky:
-    """Cholesky factor of a symmetric positive definite matrix on a grid of unknowns, in
-    band form, the grid numbered along its shorter side first (the narrowest band): for
-    these tensor-product systems far faster than a general sparse LU."""
+    """Cholesky factor of a symmetric positive definite matrix on a grid of unknowns (``block``
+    of them per grid point, together), in band form, the grid numbered along its shorter
+    side first (the narrowest band): for these tensor-product systems far faster than a
+    general sparse LU."""
 
-    def __init__(self, k: csr_matrix, grid: tuple[int, int]) -> None:
+    def __init__(self, k: csr_matrix, grid: tuple[int, int], block: int = 1) -> None:
         ni, nj = grid
         natural = np.arange(ni * nj)
-        transposed = natural.reshape(ni, nj).T.ravel()  # position -> unknown
-        order = transposed if ni < nj else natural
+        transposed = natural.reshape(ni, nj).T.ravel()  # position -> grid point
+        points = transposed if ni < nj else natural
+        order = (points[:, None] * block + np.arange(block)[None, :]).ravel()
         self.order = order
         where = np.empty_like(order)
         where[order] = np.arange(len(order))

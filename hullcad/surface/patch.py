@@ -21,7 +21,7 @@ from hullcad.network.faces import Faces
 from hullcad.network.graph import CurveGraph
 from hullcad.network.model import Network
 from hullcad.partition.model import Partition, Region, TriangleMode
-from hullcad.surface.adapt import adapt
+from hullcad.surface.adapt import MAX_POLES, adapt
 from hullcad.surface.bspline import SurfaceNet, from_net
 from hullcad.surface.conditions import Condition, as_condition
 from hullcad.surface.continuity import (
@@ -189,22 +189,50 @@ def layout_sides(partition: Partition, faces: Faces) -> SideCurves:
     return SideCurves(snapped(faces.graph), held=held)
 
 
-def build_patches(
-    partition: Partition, faces: Faces, tolerance: float, sides: SideCurves | None = None
-) -> list[Patch]:
-    """The patches of a layout, every side built once and shared by its neighbours (from
-    ``sides``, :func:`layout_sides` by default)."""
-    sides = layout_sides(partition, faces) if sides is None else sides
-    made: list[tuple[str, Region, tuple[SideRef, ...], Quad]] = []
+@dataclass(frozen=True, eq=False)
+class FirstFit:
+    """One quad of a region, fitted on its own (before its seams' tangent planes)."""
+
+    name: str
+    region: Region
+    refs: tuple[SideRef, ...]
+    quad: Quad
+    fitted: Fitted
+
+
+def first_fits(
+    partition: Partition,
+    faces: Faces,
+    tolerance: float,
+    sides: SideCurves,
+    budget: int = MAX_POLES,
+) -> list[FirstFit]:
+    """Every quad of every region fitted on its own, within ``budget`` poles each."""
+    out = []
     for k, region in enumerate(partition.regions):
         refs, quads = region_quads(sides, faces, region, partition.triangles, f"spoke_{k}")
         for j, quad in enumerate(quads):
             name = f"region_{k}" if len(quads) == 1 else f"region_{k}_{j}"
-            made.append((name, region, refs, quad))
-    first = []
-    for _, _, _, quad in made:
-        fitted = start_at(quad.curves, quad.data, quad.params)
-        first.append(adapt(fitted, quad.data, tolerance, count=len(quad.interior)))
+            start = start_at(quad.curves, quad.data, quad.params)
+            fitted = adapt(start, quad.data, tolerance, count=len(quad.interior), budget=budget)
+            out.append(FirstFit(name, region, refs, quad, fitted))
+    return out
+
+
+def build_patches(
+    partition: Partition,
+    faces: Faces,
+    tolerance: float,
+    sides: SideCurves | None = None,
+    fits: list[FirstFit] | None = None,
+) -> list[Patch]:
+    """The patches of a layout, every side built once and shared by its neighbours (from
+    ``sides``, :func:`layout_sides` by default), from their first fits (``fits``, made
+    here by default) refitted along their smooth seams."""
+    sides = layout_sides(partition, faces) if sides is None else sides
+    fits = first_fits(partition, faces, tolerance, sides) if fits is None else fits
+    made = [(f.name, f.region, f.refs, f.quad) for f in fits]
+    first = [f.fitted for f in fits]
     keys = [quad.keys for _, _, _, quad in made]
     sharp = curve_sharpness(faces, sides)
     conditions: list[list[Condition]] = [[] for _ in made]

@@ -1,0 +1,107 @@
+"""The layout that respects the fit: the fewest patches each of which is faithful and lean.
+
+A region whose patch cannot meet the fit tolerance within the pole budget, or folds, is not
+one patch. The exact partitioner's layout is fitted region by region; the face sets that
+fail are forbidden (no candidate may hold all of them: more faces around a region that
+cannot be fitted do not make it easier) and the layout solved again, until every region
+fits or no region is left to forbid (a single face, or a method without candidates).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+from hullcad.network.faces import Faces
+from hullcad.partition import Method, Partition, TriangleMode, partition
+from hullcad.surface.adapt import FOLD_DEG, fold_deg
+from hullcad.surface.curves import SideCurves
+from hullcad.surface.patch import FirstFit, first_fits, layout_sides
+
+#: layouts tried at most before the last one is kept with its failures reported
+ROUNDS = 12
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """Whether a region's quads fit: their worst distance to the points (model units),
+    poles, and largest fold (degrees)."""
+
+    region: frozenset[int]
+    ok: bool
+    worst: float
+    poles: int
+    fold: float
+
+
+@dataclass(frozen=True, eq=False)
+class FittedLayout:
+    """A layout, its side curves and first fits, and each region's verdict."""
+
+    partition: Partition
+    sides: SideCurves
+    fits: list[FirstFit]
+    verdicts: list[Verdict]
+    rounds: int
+    forbidden: int
+    #: seconds solving layouts, and fitting their regions
+    partition_seconds: float = 0.0
+    fit_seconds: float = 0.0
+
+    @property
+    def failed(self) -> list[Verdict]:
+        return [v for v in self.verdicts if not v.ok]
+
+
+def verdicts(fits: list[FirstFit], tolerance: float, budget: int) -> list[Verdict]:
+    """Per region (in order of first appearance), whether all its quads fit."""
+    out: dict[frozenset[int], list[FirstFit]] = {}
+    for f in fits:
+        out.setdefault(f.region.faces, []).append(f)
+    result = []
+    for faces, group in out.items():
+        worst = max(float(f.fitted.distance.max(initial=0.0)) for f in group)
+        poles = sum(f.fitted.net.poles.shape[0] * f.fitted.net.poles.shape[1] for f in group)
+        fold = max(fold_deg(f.fitted.net) for f in group)
+        ok = (
+            worst <= tolerance
+            and fold <= FOLD_DEG
+            and all(
+                f.fitted.net.poles.shape[0] * f.fitted.net.poles.shape[1] <= budget for f in group
+            )
+        )
+        result.append(Verdict(faces, ok, worst, poles, fold))
+    return result
+
+
+def fitted_layout(
+    faces: Faces,
+    method: Method,
+    tolerance: float,
+    budget: int,
+    *,
+    time_limit: float = 30.0,
+    triangles: TriangleMode = "split",
+    seed: int | None = None,
+    limits: bool = True,
+) -> FittedLayout:
+    """The method's layout; with ``limits`` (exact only), solved again without the regions
+    whose patches do not fit ``tolerance`` within ``budget`` poles, until all fit."""
+    forbid: list[frozenset[int]] = []
+    rounds = 0
+    solving = fitting = 0.0
+    while True:
+        rounds += 1
+        t0 = time.perf_counter()
+        layout = partition(
+            faces, method, time_limit=time_limit, triangles=triangles, seed=seed, forbid=forbid
+        )
+        t1 = time.perf_counter()
+        sides = layout_sides(layout, faces)
+        fits = first_fits(layout, faces, tolerance, sides, budget)
+        found = verdicts(fits, tolerance, budget)
+        solving, fitting = solving + t1 - t0, fitting + time.perf_counter() - t1
+        bad = [v.region for v in found if not v.ok and len(v.region) > 1]
+        if not (limits and method == "exact" and bad) or rounds >= ROUNDS:
+            return FittedLayout(layout, sides, fits, found, rounds, len(forbid), solving, fitting)
+        forbid += bad
