@@ -63,6 +63,8 @@ class Conversion:
     mirror: bool = False
     #: the closed solid, when asked for
     closed: Closed | None = None
+    #: the side curves the patches' sides are pieces of (lean, through the layout's corners)
+    sides: SideCurves | None = None
 
     @property
     def shape(self) -> Any:
@@ -198,7 +200,7 @@ def convert(
         **checks,
         "seconds": seconds,
     }
-    return Conversion(network, found, layout, patches, sewn, report, mirror, closed)
+    return Conversion(network, found, layout, patches, sewn, report, mirror, closed, sides)
 
 
 def faces_from_surfaces_mirrored(faces: list[Any]) -> list[Any]:

@@ -15,6 +15,9 @@ DEFAULT_RELATIVE_TOLERANCE = 1e-6
 FIT_MM = 0.5
 #: the G1 angle allowed across smooth shared sides (degrees)
 G1_DEG = 0.5
+#: a shell may leave the lines' envelope (below their lowest point, beyond their largest
+#: half-breadth, across the centre plane) by this much at most (mm)
+ENVELOPE_MM = 0.01
 #: patch sides keep within this of the designer's interpolating splines (mm): knots the
 #: interpolant has at every point are removed while it holds (the sides' poles are rows of
 #: both patches they bound)

@@ -15,6 +15,7 @@ from hullcad.exchange import read_names, read_shape
 from hullcad.network import read_network
 from hullcad.surface.curves import SideCurves, sample
 from hullcad.surface.patch import snapped
+from hullcad.tolerance import LEAN_MM
 
 FIXTURES = Path(__file__).parent.parent / "fixtures"
 
@@ -24,12 +25,25 @@ def series60() -> Conversion:
     return convert(read_network(FIXTURES / "series60_cb070.hcn"))
 
 
-def test_sides_are_exactly_the_designers_curves(series60: Conversion) -> None:
-    sides = SideCurves(snapped(series60.faces.graph))
+def test_sides_are_exactly_the_shared_curves(series60: Conversion) -> None:
+    assert series60.sides is not None
     for patch in series60.patches:
         for ref in patch.sides:
-            for p in sample(sides.side(*ref), 25):
+            for p in sample(series60.sides.side(*ref), 25):
                 assert locate(patch.surface, p)[0] < 1e-9
+
+
+def test_sides_keep_to_the_designers_curves(series60: Conversion) -> None:
+    """The lean sides (fewer knots) stay within LEAN_MM of the interpolants, and pass
+    through the corners exactly."""
+    assert series60.sides is not None
+    designed = SideCurves(snapped(series60.faces.graph), lean=0.0)
+    limit = series60.network.tolerances.from_mm(LEAN_MM) * (1 + 1e-9)
+    for patch in series60.patches:
+        for ref in patch.sides:
+            lean, exact = sample(series60.sides.side(*ref), 200), sample(designed.side(*ref), 200)
+            assert np.linalg.norm(lean - exact, axis=1).max() <= limit
+            assert np.linalg.norm(lean[[0, -1]] - exact[[0, -1]], axis=1).max() < 1e-12
 
 
 def test_shell_is_watertight_and_valid(series60: Conversion) -> None:
@@ -49,7 +63,8 @@ def test_free_edges_lie_on_the_open_boundary(series60: Conversion) -> None:
     from hullcad.exchange import free_edges
 
     g = series60.faces.graph
-    sides = SideCurves(snapped(g))
+    sides = series60.sides
+    assert sides is not None
     boundary = np.concatenate(
         [
             sample(

@@ -53,6 +53,7 @@ from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
 from hullcad.check.locate import RECHECK_MM, Locator
+from hullcad.check.shape import shape_figures
 from hullcad.exchange import faces_of, read_shape, sew
 from hullcad.exchange.read import BREP_SUFFIXES
 from hullcad.network import Faces, Network, read_network
@@ -63,7 +64,7 @@ from hullcad.surface.curves import SideCurves
 from hullcad.surface.patch import snapped
 from hullcad.surface.project import project as project_points
 from hullcad.threads import one_blas_thread
-from hullcad.tolerance import FIT_MM, G1_DEG, LEAN_MM, Tolerances
+from hullcad.tolerance import ENVELOPE_MM, FIT_MM, G1_DEG, LEAN_MM, Tolerances
 
 #: sewing tolerance (mm): faces closer than this along an edge are joined, nothing is healed
 SEW_MM = 1e-3
@@ -109,6 +110,9 @@ GATES: dict[str, tuple[tuple[str, str, float], ...]] = {
         ("free_edges_gaps", "==", 0),
         ("overused_edges", "==", 0),
         ("brepcheck_errors", "==", 0),
+        # with a network (None, and not graded, without one)
+        ("curve_max_mm", "<=", FIT_MM),
+        ("envelope_mm", "<=", ENVELOPE_MM),
     ),
     "pdq": (
         ("max_gap_mm", "<=", 0.01),
@@ -140,6 +144,10 @@ class CheckReport:
     brepcheck_errors: int
     network_max_mm: float | None
     network_rms_mm: float | None
+    #: with a network: the designer's splines between their points, and the lines'
+    #: envelope (:mod:`hullcad.check.shape`)
+    curve_max_mm: float | None
+    envelope_mm: float | None
     gate: str
     passed: bool
 
@@ -167,7 +175,9 @@ def gate_failures(values: dict[str, Any], gate: str) -> list[str]:
         raise ValueError(f"gate must be one of {', '.join(GATES)}, not {gate!r}")
     out = []
     for name, op, limit in GATES[gate]:
-        value = values[name]
+        value = values.get(name)
+        if value is None:  # a figure only measured with a network
+            continue
         ok = value <= limit if op == "<=" else value == limit
         if not ok:
             out.append(f"{name} = {value:.6g} (must be {op} {limit:g})")
@@ -746,7 +756,12 @@ def inspect_shape(
         "brepcheck_errors": brepcheck_errors(sewn.shape),
         "network_max_mm": float(distances.max()) if distances is not None else None,
         "network_rms_mm": float(np.sqrt(np.mean(distances**2))) if distances is not None else None,
+        "curve_max_mm": None,
+        "envelope_mm": None,
     }
+    if net_model is not None:
+        both = net is not None and net.half.max(initial=0) > 0
+        measures.update(shape_figures(faces, net_model, both_halves=both).measures())
     return Inspection(path, sewn.shape, measures, tuple(findings))
 
 

@@ -11,11 +11,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from hullcad.surface.bspline import SurfaceNet
-from hullcad.surface.conditions import Condition, plane_conditions
+from hullcad.surface.bspline import SurfaceNet, span_samples
+from hullcad.surface.conditions import Condition, field_angles, plane_conditions
+from hullcad.surface.continuity import ACROSS
+from hullcad.surface.envelope import Floor
 from hullcad.surface.fit import fit_interior
 from hullcad.surface.project import project
-from hullcad.surface.rounds import Fitted, _insert, _mid_spans
+from hullcad.surface.rounds import FIELD_DEG, Fitted, _insert, _mid_spans
 
 #: parameter corrections at most per round of knots
 CORRECTIONS = 12
@@ -26,6 +28,11 @@ KNOT_ROUNDS = 12
 #: the weight of a curve sample between two network points, against a point's: the points
 #: are the designer's, the samples an interpolant's estimate between them
 SAMPLE_WEIGHT = 0.1
+#: the weight of a point inside a face (its Coons patch's): enough to hold the surface
+#: between the curves where nothing else does, little against the curves themselves
+FILLER_WEIGHT = 0.02
+#: rounds in which knots are added along a seam where the patch turns from its field
+FIELD_ROUNDS = 6
 #: a parameter line turning more than this (degrees) between neighbouring samples is a fold
 FOLD_DEG = 30.0
 #: poles a patch may have at most by default (both directions together)
@@ -38,6 +45,7 @@ def corrected(
     first: Fitted,
     conditions: list[Condition],
     weights: np.ndarray | None = None,
+    floor: Floor = (None, None, None),
 ) -> Fitted:
     """Fit and correct parameters until the RMS distance settles: point-distance steps
     (robust from a rough start) until they stop gaining, then tangent-distance steps
@@ -46,7 +54,7 @@ def corrected(
     for _ in range(CORRECTIONS):
         planes = plane_conditions(fitted.net, first.net, conditions) if conditions else None
         normals = fitted.net.normals(fitted.u, fitted.v) if tangent and len(points) else None
-        trial = _step(fitted, points, planes, normals, weights)
+        trial = _step(fitted, points, planes, normals, weights, floor)
         before, now = _rms(fitted), _rms(trial)
         if tangent and now > before:
             return fitted  # the tangent step overshoots: the point-distance fit is settled
@@ -68,11 +76,19 @@ def _step(
     planes: object,
     normals: np.ndarray | None,
     weights: np.ndarray | None,
+    floor: Floor = (None, None, None),
 ) -> Fitted:
     """One fit (tangent distance with ``normals``, else point distance) and the points'
     projections onto it from their last parameters."""
     net = fit_interior(
-        fitted.net, points, fitted.u, fitted.v, planes, normals=normals, weights=weights
+        fitted.net,
+        points,
+        fitted.u,
+        fitted.v,
+        planes,
+        normals=normals,
+        weights=weights,
+        floor=floor,
     )
     proj = project(net, points, start=(fitted.u, fitted.v))
     return Fitted(net, proj.u, proj.v, proj.distance)
@@ -85,27 +101,64 @@ def adapt(
     conditions: list[Condition] | None = None,
     count: int | None = None,
     budget: int = MAX_POLES,
+    checked: int | None = None,
+    floor: Floor = (None, None, None),
 ) -> Fitted:
     """Corrected fits, knots added where points are missed, within ``budget`` poles. The first
-    ``count`` points are the network's own; the rest (samples of its curves between them)
-    weigh SAMPLE_WEIGHT each. Knots go where points are missed, in u, in v or both, which
+    ``count`` points are the network's own, weighing 1; up to ``checked`` (all by default)
+    samples of its curves between them, SAMPLE_WEIGHT each; the rest (points inside the
+    faces, :mod:`hullcad.surface.filler`) FILLER_WEIGHT each, estimates that are fitted but
+    not held to the tolerance. Knots go where points are missed, in u, in v or both, which
     ever a trial fit shows gains the most per pole added: a bilge missed everywhere along
-    the hull wants knots across it, not along it."""
+    the hull wants knots across it, not along it. Along sides with ``conditions`` (a seam's
+    tangent planes), knots are also added where the patch turns away from the field."""
     conditions = conditions or []
     first = fitted
-    weights = np.ones(len(points))
-    if count is not None:
-        weights[count:] = SAMPLE_WEIGHT
-    for _ in range(KNOT_ROUNDS):
-        fitted = corrected(fitted, points, first, conditions, weights)
-        bad = fitted.distance > tolerance
-        if not bad.any():
+    checked = len(points) if checked is None else checked
+    weights = np.full(len(points), FILLER_WEIGHT)
+    weights[:checked] = SAMPLE_WEIGHT
+    weights[: len(points) if count is None else count] = 1.0
+    held = np.arange(len(points)) < checked
+    for round_ in range(KNOT_ROUNDS):
+        fitted = corrected(fitted, points, first, conditions, weights, floor)
+        bad = held & (fitted.distance > tolerance)
+        along = _off_field(fitted.net, first.net, conditions) if round_ < FIELD_ROUNDS else []
+        if not bad.any() and not along:
             break
-        refined = _refined(fitted, points, bad, tolerance, conditions, first, weights, budget)
+        refined = (
+            _refined(fitted, points, bad, tolerance, conditions, first, weights, budget, floor)
+            if bad.any()
+            else fitted
+        )
         if refined is None:
+            break
+        for direction, values in along:
+            nu, nv, _ = refined.net.poles.shape
+            grows = len(values) * (nv if direction == "u" else nu)
+            if nu * nv + grows <= budget:
+                refined = _insert(refined, direction, values)
+        if refined is fitted:
             break
         fitted = refined
     return fitted
+
+
+def _off_field(
+    net: SurfaceNet, first: SurfaceNet, conditions: list[Condition]
+) -> list[tuple[str, np.ndarray]]:
+    """Knots to add along conditioned sides where the patch turns from the field by more
+    than FIELD_DEG: (direction, values)."""
+    out = []
+    for c in conditions:
+        s, angle = field_angles(net, first, c)
+        off = angle > FIELD_DEG
+        if off.any():
+            along = ACROSS[c.side] == "v"
+            direction = "u" if along else "v"
+            values = _mid_spans(net.uknots if along else net.vknots, s[off])
+            if len(values):
+                out.append((direction, values))
+    return out
 
 
 def _excess(fitted: Fitted, tolerance: float) -> float:
@@ -122,6 +175,7 @@ def _refined(
     first: Fitted,
     weights: np.ndarray,
     budget: int,
+    floor: Floor = (None, None, None),
 ) -> Fitted | None:
     """The surface with knots added in the spans of the points missed: in u, v or both,
     by the most gain per pole in a trial fit; None when no split fits the pole budget."""
@@ -136,7 +190,9 @@ def _refined(
             continue
         trial = _insert(_insert(fitted, "u", add_u), "v", add_v)
         planes = plane_conditions(trial.net, first.net, conditions) if conditions else None
-        net = fit_interior(trial.net, points, trial.u, trial.v, planes, weights=weights)
+        net = fit_interior(
+            trial.net, points, trial.u, trial.v, planes, weights=weights, floor=floor
+        )
         at = np.linalg.norm(net.evaluate(trial.u, trial.v) - points, axis=1)
         gain = (before - _excess(Fitted(net, trial.u, trial.v, at), tolerance)) / added
         if gain > best_gain:
@@ -148,15 +204,7 @@ def fold_deg(net: SurfaceNet, per_span: int = 4) -> float:
     """The largest turn (degrees) of a parameter line's tangent between neighbouring samples
     (``per_span`` per knot span each way): a fold or kink in the patch shows as a turn far
     beyond what its shape needs between samples that close."""
-    u0, u1, v0, v1 = net.bounds
-
-    def axis(knots: np.ndarray, hi: float) -> np.ndarray:
-        k = np.unique(knots)
-        pairs = zip(k[:-1], k[1:], strict=True)
-        steps = [np.linspace(a, b, per_span, endpoint=False) for a, b in pairs]
-        return np.concatenate([*steps, [hi]])
-
-    gu, gv = axis(net.uknots, u1), axis(net.vknots, v1)
+    gu, gv = span_samples(net.uknots, per_span), span_samples(net.vknots, per_span)
     uu, vv = np.meshgrid(gu, gv, indexing="ij")
     d = net.derivatives(uu.ravel(), vv.ravel(), 1)
     worst = 1.0

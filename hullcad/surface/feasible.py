@@ -1,10 +1,12 @@
 """The layout that respects the fit: the fewest patches each of which is faithful and lean.
 
 A region whose patch cannot meet the fit tolerance within the pole budget, or folds, is not
-one patch. The exact partitioner's layout is fitted region by region; the face sets that
-fail are forbidden (no candidate may hold all of them: more faces around a region that
-cannot be fitted do not make it easier) and the layout solved again, until every region
-fits or no region is left to forbid (a single face, or a method without candidates).
+one patch (how far it leaves the lines' envelope is reported; the fit keeps its poles above
+the lowest curve and off the far side of the centre plane, :mod:`envelope`). The exact
+partitioner's layout is fitted region by region; the face sets that fail are forbidden (no
+candidate may hold all of them: more faces around a region that cannot be fitted do not
+make it easier) and the layout solved again, until every region fits or no region is left
+to forbid (a single face, or a method without candidates).
 """
 
 from __future__ import annotations
@@ -16,7 +18,9 @@ from hullcad.network.faces import Faces
 from hullcad.partition import Method, Partition, TriangleMode, partition
 from hullcad.surface.adapt import FOLD_DEG, fold_deg
 from hullcad.surface.curves import SideCurves
+from hullcad.surface.envelope import Envelope, envelope
 from hullcad.surface.patch import FirstFit, first_fits, layout_sides
+from hullcad.tolerance import ENVELOPE_MM
 
 #: layouts tried at most before the last one is kept with its failures reported
 ROUNDS = 12
@@ -32,6 +36,8 @@ class Verdict:
     worst: float
     poles: int
     fold: float
+    #: how far (model units) a quad leaves the lines' envelope
+    outside: float = 0.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -53,16 +59,20 @@ class FittedLayout:
         return [v for v in self.verdicts if not v.ok]
 
 
-def verdicts(fits: list[FirstFit], tolerance: float, budget: int) -> list[Verdict]:
-    """Per region (in order of first appearance), whether all its quads fit."""
+def verdicts(
+    fits: list[FirstFit], tolerance: float, budget: int, box: Envelope | None = None
+) -> list[Verdict]:
+    """Per region (in order of first appearance), whether all its quads fit: within the
+    tolerance, the budget, unfolded, and inside the lines' ``box``."""
     out: dict[frozenset[int], list[FirstFit]] = {}
     for f in fits:
         out.setdefault(f.region.faces, []).append(f)
     result = []
     for faces, group in out.items():
-        worst = max(float(f.fitted.distance.max(initial=0.0)) for f in group)
+        worst = max(float(f.fitted.distance[: f.quad.checked].max(initial=0.0)) for f in group)
         poles = sum(f.fitted.net.poles.shape[0] * f.fitted.net.poles.shape[1] for f in group)
         fold = max(fold_deg(f.fitted.net) for f in group)
+        outside = max((box.left_by(f.fitted.net) for f in group), default=0.0) if box else 0.0
         ok = (
             worst <= tolerance
             and fold <= FOLD_DEG
@@ -70,7 +80,7 @@ def verdicts(fits: list[FirstFit], tolerance: float, budget: int) -> list[Verdic
                 f.fitted.net.poles.shape[0] * f.fitted.net.poles.shape[1] <= budget for f in group
             )
         )
-        result.append(Verdict(faces, ok, worst, poles, fold))
+        result.append(Verdict(faces, ok, worst, poles, fold, outside))
     return result
 
 
@@ -98,8 +108,9 @@ def fitted_layout(
         )
         t1 = time.perf_counter()
         sides = layout_sides(layout, faces)
-        fits = first_fits(layout, faces, tolerance, sides, budget)
-        found = verdicts(fits, tolerance, budget)
+        box = envelope(sides, faces.graph.network.tolerances.from_mm(ENVELOPE_MM))
+        fits = first_fits(layout, faces, tolerance, sides, budget, box.floor)
+        found = verdicts(fits, tolerance, budget, box)
         solving, fitting = solving + t1 - t0, fitting + time.perf_counter() - t1
         bad = [v.region for v in found if not v.ok and len(v.region) > 1]
         if not (limits and method == "exact" and bad) or rounds >= ROUNDS:

@@ -16,6 +16,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.linalg import LinAlgError
 from numpy.polynomial.legendre import leggauss
 from scipy.linalg import cho_solve_banded, cholesky_banded
 from scipy.sparse import block_diag, bmat, csr_matrix, diags, identity, kron
@@ -27,6 +28,10 @@ from hullcad.surface.bspline import SurfaceNet, basis_ders
 ENERGY = None
 #: weight of the fairness energy against matching the points, relative (by trace)
 FAIRNESS = 0.1
+#: rounds of holding poles at their floor
+FLOOR_ROUNDS = 8
+#: where a fit's matrix is singular, the weight (relative) holding poles where they are
+RIDGE = 1e-9
 #: in a tangent-distance fit, the weight of the distance along the surface against along
 #: its normal (a little, so that the problem stays definite where the points are sparse)
 TANGENTIAL = 1e-6
@@ -110,17 +115,26 @@ def fit_interior(
     fairness: float = FAIRNESS,
     normals: np.ndarray | None = None,
     weights: np.ndarray | None = None,
+    floor: tuple[float | None, float | None, float | None] = (None, None, None),
 ) -> SurfaceNet:
     """Interior poles near ``points`` at (u, v), fair, and meeting ``planes`` exactly.
     With ``normals`` (the surface's at each point's foot) the distance is measured mostly
     along them (tangent distance: a point may slide along the surface, which the next
-    projection will find), so the fit does not hold on to poor parameters."""
+    projection will find), so the fit does not hold on to poor parameters. No pole goes
+    below ``floor`` (per coordinate; None: no floor), so neither does the surface (it lies
+    in its poles' convex hull): a flat of bottom does not ring below the base line, a half
+    hull does not cross its centre plane."""
     nu, nv, _ = net.poles.shape
     if nu < 3 or nv < 3:
         return net
     sides = set() if planes is None or not len(planes) else {int(b) for b in planes.side}
     if sides:
-        net = net.with_poles(_fit_rows(net, planes, _ring(nu, nv, sides)))
+        rows = _fit_rows(net, planes, _ring(nu, nv, sides))
+        ring = _ring(nu, nv, sides).reshape(nu, nv)
+        for c, low in enumerate(floor):  # the rows the tangent planes set keep the floor too
+            if low is not None:
+                rows[..., c][ring] = np.maximum(rows[..., c][ring], low)
+        net = net.with_poles(rows)
     # the interior poles not held by the rows next to conditioned sides: a rectangle
     i0, i1 = (2 if 3 in sides else 1), (nu - 2 if 1 in sides else nu - 1)
     j0, j1 = (2 if 0 in sides else 1), (nv - 2 if 2 in sides else nv - 1)
@@ -143,18 +157,64 @@ def fit_interior(
         kb = csr_matrix(bi.T @ bi)
         weight = fairness * _typical(kb) / max(_typical(k), 1e-300)
         if normals is not None:
-            solved = _tangent_solve(
-                bi, points - bf @ fixed, normals, weight * k, weight * rhs, (i1 - i0, j1 - j0)
-            )
-            out = flat.copy()
-            out[inner] = solved
-            return net.with_poles(out.reshape(nu, nv, 3))
+            try:
+                solved = _tangent_solve(
+                    bi, points - bf @ fixed, normals, weight * k, weight * rhs, (i1 - i0, j1 - j0)
+                )
+            except LinAlgError:
+                solved = None  # too few points to hold the poles along the surface
+            if solved is not None:
+                k, rhs = kb + weight * k, bi.T @ (points - bf @ fixed) + weight * rhs
+                solved = _floored(solved, k, np.asarray(rhs), (i1 - i0, j1 - j0), floor)
+                out = flat.copy()
+                out[inner] = solved
+                return net.with_poles(out.reshape(nu, nv, 3))
         k = kb + weight * k
         rhs = bi.T @ (points - bf @ fixed) + weight * rhs
-    solved = BandedCholesky(csr_matrix(k), (i1 - i0, j1 - j0)).solve(np.asarray(rhs))
+    try:
+        solved = BandedCholesky(csr_matrix(k), (i1 - i0, j1 - j0)).solve(np.asarray(rhs))
+    except LinAlgError:  # poles nothing holds (no points near, fairness blind to them): stay
+        ridge = RIDGE * float(np.abs(k.diagonal()).mean())
+        current = flat[inner]
+        held = csr_matrix(k + ridge * identity(k.shape[0]))
+        solved = BandedCholesky(held, (i1 - i0, j1 - j0)).solve(np.asarray(rhs) + ridge * current)
+    solved = _floored(solved, csr_matrix(k), np.asarray(rhs), (i1 - i0, j1 - j0), floor)
     out = flat.copy()
     out[inner] = solved
     return net.with_poles(out.reshape(nu, nv, 3))
+
+
+def _floored(
+    solved: np.ndarray,
+    k: csr_matrix,
+    rhs: np.ndarray,
+    grid: tuple[int, int],
+    floor: tuple[float | None, float | None, float | None],
+) -> np.ndarray:
+    """The poles with each coordinate kept at or above its floor: the poles below it held
+    there and the rest of that coordinate solved again (point distance), until none is
+    below (an active set that only grows)."""
+    out = solved.copy()
+    for c, low in enumerate(floor):
+        if low is None:
+            continue
+        held = np.zeros(len(out), dtype=bool)
+        for _ in range(FLOOR_ROUNDS):
+            below = out[:, c] < low
+            if not below.any():
+                break
+            held |= below
+            out[held, c] = low
+            free = ~held
+            if not free.any():
+                break
+            sub = csr_matrix(k[free][:, free])
+            b = rhs[free, c] - k[free][:, held] @ out[held, c]
+            try:
+                out[free, c] = BandedCholesky(sub, grid, keep=free).solve(b)
+            except LinAlgError:
+                break
+    return out
 
 
 def _tangent_solve(
@@ -248,12 +308,21 @@ class BandedCholesky:
     side first (the narrowest band): for these tensor-product systems far faster than a
     general sparse LU."""
 
-    def __init__(self, k: csr_matrix, grid: tuple[int, int], block: int = 1) -> None:
+    def __init__(
+        self,
+        k: csr_matrix,
+        grid: tuple[int, int],
+        block: int = 1,
+        keep: np.ndarray | None = None,
+    ) -> None:
         ni, nj = grid
         natural = np.arange(ni * nj)
         transposed = natural.reshape(ni, nj).T.ravel()  # position -> grid point
         points = transposed if ni < nj else natural
         order = (points[:, None] * block + np.arange(block)[None, :]).ravel()
+        if keep is not None:  # ``k`` is the submatrix of the unknowns kept, in their order
+            index = np.cumsum(keep) - 1
+            order = index[order[keep[order]]]
         self.order = order
         where = np.empty_like(order)
         where[order] = np.arange(len(order))

@@ -22,9 +22,12 @@ from scipy.sparse.linalg import spsolve
 from hullcad.network.faces import Faces
 from hullcad.partition.model import Region
 from hullcad.surface.curves import SideCurves
+from hullcad.surface.filler import face_points
 
-#: samples of an interior curve's spline between two of its points, fitted like points
+#: samples of an interior curve's spline between two of its points, fitted like points (at
+#: least), and their spacing at most (of the network's size)
 CURVE_SAMPLES = 3
+SAMPLE_SPACING = 1.0 / 400
 
 
 @dataclass(frozen=True, eq=False)
@@ -36,6 +39,9 @@ class RegionData:
     u: np.ndarray
     v: np.ndarray
     count: int
+    #: how many of the points (from the first) are the network's and its curves' (the rest
+    #: lie inside its faces: :func:`hullcad.surface.filler.face_points`)
+    checked: int = 0
 
 
 def _side_uv(k: int, s: float) -> tuple[float, float]:
@@ -122,16 +128,30 @@ def node_params(
     return out
 
 
+def between_params(t: np.ndarray, points: np.ndarray, spacing: float) -> np.ndarray:
+    """Curve parameters between consecutive points (parameters ``t``): CURVE_SAMPLES
+    between each two at least, and as many more as keep them ``spacing`` apart (a long
+    interval between sparse points is where a surface could stray from the curve)."""
+    chords = np.linalg.norm(np.diff(points, axis=0), axis=1)
+    counts = np.maximum(CURVE_SAMPLES, np.ceil(chords / max(spacing, 1e-300)).astype(int))
+    out = [
+        a + (np.arange(1, n + 1) / (n + 1)) * (b - a)
+        for a, b, n in zip(t[:-1], t[1:], counts, strict=True)
+    ]
+    return np.concatenate(out) if out else np.zeros(0)
+
+
 def region_data(faces: Faces, sides: SideCurves, region: Region) -> RegionData:
     """The region's inner points and curve samples with mean-value parameters."""
     g = faces.graph
     df = faces.dart_face
     inside = region.faces
     uv = node_params(faces, region, boundary_params(faces, sides, region))
+    inside_pts, inside_uv = face_points(faces, sides, region, uv)
     boundary = {g.tail(d) for d in region.loop}
     pts, params, samples, sample_params = [], [], [], []
     seen: set[int] = set()
-    f = np.arange(1, CURVE_SAMPLES + 1) / (CURVE_SAMPLES + 1)
+    spacing = SAMPLE_SPACING * float(np.linalg.norm(np.ptp(g.nodes, axis=0)))
     for e in g.edges:
         if not (int(df[2 * e.id]) in inside and int(df[2 * e.id + 1]) in inside):
             continue
@@ -147,13 +167,13 @@ def region_data(faces: Faces, sides: SideCurves, region: Region) -> RegionData:
         own[0], own[-1] = g.nodes[e.start], g.nodes[e.end]
         pts.append(own[keep])
         params.append(along[keep])
-        between = (t[:-1, None] + f[None, :] * np.diff(t)[:, None]).ravel()
+        between = between_params(t, own, spacing)
         fs = (between - t[0]) / (t[-1] - t[0])
         samples.append(sides.numpy_spline(e.curve, designed=True)(between))
         sample_params.append((1 - fs)[:, None] * a[None, :] + fs[:, None] * b[None, :])
-    if not pts:
-        return RegionData(np.zeros((0, 3)), np.zeros(0), np.zeros(0), 0)
-    points = np.concatenate(pts + samples)
-    uvs = np.concatenate(params + sample_params)
+    points = np.concatenate([np.zeros((0, 3)), *pts, *samples, inside_pts])
+    uvs = np.concatenate([np.zeros((0, 2)), *params, *sample_params, inside_uv])
     count = sum(len(p) for p in pts)
-    return RegionData(points, np.clip(uvs[:, 0], 0, 1), np.clip(uvs[:, 1], 0, 1), count)
+    checked = len(points) - len(inside_pts)
+    u, v = np.clip(uvs[:, 0], 0, 1), np.clip(uvs[:, 1], 0, 1)
+    return RegionData(points, u, v, count, checked)

@@ -23,7 +23,7 @@ from hullcad.network.model import Network
 from hullcad.partition.model import Partition, Region, TriangleMode
 from hullcad.surface.adapt import MAX_POLES, adapt
 from hullcad.surface.bspline import SurfaceNet, from_net
-from hullcad.surface.conditions import Condition, as_condition
+from hullcad.surface.conditions import Condition, as_condition, field_angles
 from hullcad.surface.continuity import (
     Seam,
     SideKey,
@@ -35,10 +35,11 @@ from hullcad.surface.continuity import (
 )
 from hullcad.surface.coons import coons
 from hullcad.surface.curves import SideCurves
+from hullcad.surface.envelope import Floor, envelope
 from hullcad.surface.param import CURVE_SAMPLES, region_data
-from hullcad.surface.rounds import Fitted, refit, start_fit
+from hullcad.surface.rounds import Fitted, start_fit
 from hullcad.surface.split import Quad, make_four, split_around_point
-from hullcad.tolerance import G1_DEG
+from hullcad.tolerance import ENVELOPE_MM, G1_DEG
 
 SideRef = tuple[int, int, int]  # polycurve, first point, last point
 #: near a node where the network has no tangent plane, the part of the adjacent edge
@@ -138,14 +139,15 @@ def region_quads(
     n = len(curves)
     if n == 4:
         data = region_data(faces, sides, region)
-        c = data.count
+        c, h = data.count, data.checked
         return refs, [
             Quad(
                 tuple(curves),
                 tuple(keys),
                 data.points[:c],
-                data.points[c:],
+                data.points[c:h],
                 (data.u, data.v),
+                data.points[h:],
             )
         ]
     if n < 3 or (n == 3 and triangles == "degenerate"):
@@ -206,15 +208,25 @@ def first_fits(
     tolerance: float,
     sides: SideCurves,
     budget: int = MAX_POLES,
+    floor: Floor = (None, None, None),
 ) -> list[FirstFit]:
-    """Every quad of every region fitted on its own, within ``budget`` poles each."""
+    """Every quad of every region fitted on its own, within ``budget`` poles each, no pole
+    below ``floor`` (:mod:`hullcad.surface.envelope`)."""
     out = []
     for k, region in enumerate(partition.regions):
         refs, quads = region_quads(sides, faces, region, partition.triangles, f"spoke_{k}")
         for j, quad in enumerate(quads):
             name = f"region_{k}" if len(quads) == 1 else f"region_{k}_{j}"
             start = start_at(quad.curves, quad.data, quad.params)
-            fitted = adapt(start, quad.data, tolerance, count=len(quad.interior), budget=budget)
+            fitted = adapt(
+                start,
+                quad.data,
+                tolerance,
+                count=len(quad.interior),
+                budget=budget,
+                checked=quad.checked,
+                floor=floor,
+            )
             out.append(FirstFit(name, region, refs, quad, fitted))
     return out
 
@@ -230,7 +242,9 @@ def build_patches(
     ``sides``, :func:`layout_sides` by default), from their first fits (``fits``, made
     here by default) refitted along their smooth seams."""
     sides = layout_sides(partition, faces) if sides is None else sides
-    fits = first_fits(partition, faces, tolerance, sides) if fits is None else fits
+    slack = faces.graph.network.tolerances.from_mm(ENVELOPE_MM)
+    floor = envelope(sides, slack).floor
+    fits = first_fits(partition, faces, tolerance, sides, floor=floor) if fits is None else fits
     made = [(f.name, f.region, f.refs, f.quad) for f in fits]
     first = [f.fitted for f in fits]
     keys = [quad.keys for _, _, _, quad in made]
@@ -252,7 +266,23 @@ def build_patches(
     for k, ((name, region, refs, quad), fitted) in enumerate(zip(made, first, strict=True)):
         worst = 0.0
         if conditions[k]:
-            fitted, worst = refit(fitted, quad.data, tolerance, conditions[k])
+            fitted = adapt(
+                fitted,
+                quad.data,
+                tolerance,
+                conditions[k],
+                count=len(quad.interior),
+                budget=MAX_POLES,
+                checked=quad.checked,
+                floor=floor,
+            )
+            worst = max(
+                (
+                    float(field_angles(fitted.net, first[k].net, c)[1].max(initial=0.0))
+                    for c in conditions[k]
+                ),
+                default=0.0,
+            )
         surface = from_net(fitted.net)
         deviation = fitted.deviation_of(len(quad.interior))
         patch = Patch(name, region, surface, refs, quad.interior, deviation, fitted.net, quad.keys)

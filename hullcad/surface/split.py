@@ -9,7 +9,7 @@ longest sides. Spokes follow a smooth fit of the region's own points, so they li
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from matplotlib.path import Path
@@ -39,11 +39,18 @@ class Quad:
     #: the (u, v) to start the fit from, one per point of :attr:`data`; None: projections
     #: onto the Coons patch
     params: tuple[np.ndarray, np.ndarray] | None = None
+    #: points inside the network's faces (estimates between the curves, fitted lightly)
+    filler: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+
+    @property
+    def checked(self) -> int:
+        """How many of :attr:`data` must meet the tolerance (the points and curve samples)."""
+        return len(self.interior) + len(self.between)
 
     @property
     def data(self) -> np.ndarray:
         """Everything the surface is fitted to: the network's points first."""
-        return np.concatenate([self.interior, self.between])
+        return np.concatenate([self.interior, self.between, self.filler])
 
 
 def halves(curve: Geom_BSplineCurve) -> tuple[Geom_BSplineCurve, Geom_BSplineCurve]:

@@ -1,0 +1,105 @@
+"""Gate figures that see the hull's shape, not only its points (with the network).
+
+``curve_max_mm``: how far the shell strays from the network's curves between their points:
+the designer's splines sampled densely (between every two points, not only at them) and
+each sample's distance to the shell. ``envelope_mm``: how far the shell leaves the lines'
+envelope, the box the curves span: below the lowest of them, beyond the largest
+half-breadth, across the centre plane (a half hull's), each in mm, the largest reported.
+The curves' own splines may pass a little beyond their points (a waterline's beam between
+two stations), so the envelope is theirs, sampled as densely.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from OCP.BRep import BRep_Tool
+from OCP.Geom import Geom_BSplineSurface
+from OCP.TopoDS import TopoDS_Face
+
+from hullcad.check.truth import NetsSurface
+from hullcad.network import Network
+from hullcad.surface.bspline import SurfaceNet, to_net
+from hullcad.surface.curves import SideCurves
+
+#: samples of every curve's spline between two of its points
+CURVE_SAMPLES = 8
+#: surface samples per knot span (each way) when the shell is swept for its envelope
+ENVELOPE_SAMPLES = 6
+
+
+@dataclass(frozen=True)
+class ShapeFigures:
+    """Curve and envelope figures (mm) and where the worst curve sample is."""
+
+    curve_max_mm: float
+    curve_rms_mm: float
+    curve_worst_at_mm: tuple[float, float, float]
+    envelope_mm: float
+    below_mm: float
+    beyond_mm: float
+    across_mm: float
+
+    def measures(self) -> dict[str, float]:
+        """The figures a check report carries."""
+        return {"curve_max_mm": self.curve_max_mm, "envelope_mm": self.envelope_mm}
+
+
+def curve_samples(network: Network) -> np.ndarray:
+    """Points (model units) of every polycurve's designer's spline, CURVE_SAMPLES between
+    each two of its points and the points themselves."""
+    sides = SideCurves(network, lean=0.0)
+    f = np.arange(CURVE_SAMPLES) / CURVE_SAMPLES
+    out = []
+    for k, _ in enumerate(network.polycurves):
+        t = sides.designed(k).params
+        between = np.append((t[:-1, None] + f[None, :] * np.diff(t)[:, None]).ravel(), t[-1])
+        out.append(sides.numpy_spline(k, designed=True)(between))
+    return np.concatenate(out)
+
+
+def bspline_nets(faces: Sequence[TopoDS_Face]) -> list[SurfaceNet]:
+    """The polynomial B-spline surfaces among the faces (a hull's patches; caps are not)."""
+    nets = []
+    for face in faces:
+        surface = BRep_Tool.Surface_s(face)
+        if isinstance(surface, Geom_BSplineSurface) and not (
+            surface.IsURational() or surface.IsVRational()
+        ):
+            nets.append(to_net(surface))
+    return nets
+
+
+def shape_figures(
+    faces: Sequence[TopoDS_Face], network: Network, both_halves: bool = False
+) -> ShapeFigures:
+    """The curve and envelope figures of a shell (in mm, as the checker reads files) against
+    its network (model units); ``both_halves`` for a file holding the mirror image too (no
+    centre plane to cross: the half-breadth is measured as |y|)."""
+    mm = network.tolerances.mm_per_unit
+    nets = bspline_nets(faces)
+    samples = curve_samples(network) * mm
+    if not nets:
+        return ShapeFigures(np.inf, np.inf, (0.0, 0.0, 0.0), np.inf, np.inf, np.inf, np.inf)
+    shell_surface = NetsSurface(nets)
+    d = shell_surface.distance(samples)
+    if both_halves:
+        d = np.minimum(d, shell_surface.distance(samples * np.array([1.0, -1.0, 1.0])))
+    k = int(np.argmax(d))
+    shell = np.concatenate([net.sweep(ENVELOPE_SAMPLES) for net in nets])
+    lowest, widest = float(samples[:, 2].min()), float(samples[:, 1].max())
+    y = np.abs(shell[:, 1]) if both_halves else shell[:, 1]
+    below = max(lowest - float(shell[:, 2].min(initial=lowest)), 0.0)
+    beyond = max(float(y.max(initial=widest)) - widest, 0.0)
+    across = 0.0 if both_halves else max(-float(shell[:, 1].min(initial=0.0)), 0.0)
+    return ShapeFigures(
+        float(d[k]),
+        float(np.sqrt(np.mean(d**2))),
+        tuple(float(c) for c in samples[k]),  # type: ignore[arg-type]
+        max(below, beyond, across),
+        below,
+        beyond,
+        across,
+    )

@@ -1,0 +1,58 @@
+"""The lines' envelope: the box their curves span, which a hull's patches keep to.
+
+Below the lowest curve, beyond the largest half-breadth, across the centre plane of a half
+hull: a patch that goes there is not the designer's hull. The fit keeps every pole at or
+above the lowest curve and, for a half hull, off the far side of the centre plane, so the
+patch (in its poles' convex hull) does too.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from hullcad.surface.bspline import SurfaceNet
+from hullcad.surface.curves import SideCurves
+
+#: samples of the curves' splines per point, finding the lines' envelope
+ENVELOPE_SAMPLES = 8
+
+Floor = tuple[float | None, float | None, float | None]
+
+
+@dataclass(frozen=True)
+class Envelope:
+    """The lines' box (model units): their lowest point, largest half-breadth, and whether
+    they are a half hull (none across the centre plane), and how far a patch may leave it."""
+
+    lowest: float
+    widest: float
+    half: bool
+    slack: float
+
+    @property
+    def floor(self) -> Floor:
+        """The lowest each coordinate of a pole may be (x free; y 0 for a half hull; z the
+        lowest curve)."""
+        return (None, 0.0 if self.half else None, self.lowest)
+
+    def left_by(self, net: SurfaceNet) -> float:
+        """How far a patch leaves the box (0 inside)."""
+        p = net.sweep()
+        out = max(self.lowest - float(p[:, 2].min()), float(p[:, 1].max()) - self.widest, 0.0)
+        if self.half:
+            out = max(out, -float(p[:, 1].min()))
+        return out
+
+
+def envelope(sides: SideCurves, slack: float) -> Envelope:
+    """The box of the network's curves (their designer's splines, sampled densely)."""
+    pts = []
+    for k, _ in enumerate(sides.network.polycurves):
+        t = sides.designed(k).params
+        fine = np.linspace(t[0], t[-1], ENVELOPE_SAMPLES * len(t))
+        pts.append(sides.numpy_spline(k, designed=True)(fine))
+    p = np.concatenate(pts)
+    half = bool(p[:, 1].min() >= -slack)
+    return Envelope(float(p[:, 2].min()), float(p[:, 1].max()), half, slack)
