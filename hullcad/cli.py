@@ -174,6 +174,17 @@ def convert_cmd(
     ] = False,
     ap242: Annotated[bool, typer.Option("--ap242", help="STEP AP242 instead of AP214")] = False,
     find_intersections: FindOpt = False,
+    fit_tol_mm: Annotated[
+        float, typer.Option(help="every network point and curve sample within this (mm)")
+    ] = 0.5,
+    max_poles: Annotated[int, typer.Option(help="poles one patch may have at most")] = 4000,
+    fit_limits: Annotated[
+        bool,
+        typer.Option(
+            help="exact: a region whose patch misses --fit-tol-mm within --max-poles (or "
+            "folds) is not one patch; the layout is solved again without it"
+        ),
+    ] = True,
 ) -> None:
     """Network to four-sided B-spline patches, sewn into a shell, written as IGES/STEP."""
     from hullcad.convert import write
@@ -190,6 +201,9 @@ def convert_cmd(
         triangles=triangles,
         mirror=mirror,
         close=close,
+        fit_tol_mm=fit_tol_mm,
+        max_poles=max_poles,
+        fit_limits=fit_limits,
     )
     write(result, iges=output, step=step, brep=brep, report=report, ap242=ap242)
     summary = {k: v for k, v in result.report.items() if k != "per_patch"}
@@ -241,6 +255,14 @@ def check_cmd(
     gate: Annotated[str, typer.Option(help="strict or pdq")] = "strict",
     json_out: Annotated[bool, typer.Option("--json")] = False,
     plot_path: Annotated[Path | None, typer.Option("--plot", help="PNG of the shell")] = None,
+    lines_path: Annotated[
+        Path | None,
+        typer.Option("--lines", help="PNG: body plan, profile, half-breadth plan of the shell"),
+    ] = None,
+    curvature_path: Annotated[
+        Path | None,
+        typer.Option("--curvature", help="PNG: curvature combs on stations and waterlines"),
+    ] = None,
 ) -> None:
     """Read a hull file back, sew it without healing and check gaps, G1 and topology.
 
@@ -255,12 +277,40 @@ def check_cmd(
     report = inspection.report(gate)  # type: ignore[arg-type]
     if plot_path is not None:
         plot_inspection(inspection, report, plot_path)
+    if lines_path is not None or curvature_path is not None:
+        _plot_lines(
+            inspection,
+            load(network) if network is not None else None,
+            lines_path,
+            curvature_path,
+            file.name,
+        )
     if json_out:
         _print_json(report.as_dict())
     else:
         print_report(report, console, title=f"{file}")
     if not report.passed:
         raise typer.Exit(4)
+
+
+def _plot_lines(
+    inspection: Any,
+    network: Network | None,
+    lines: Path | None,
+    curvature: Path | None,
+    name: str,
+) -> None:
+    """The lines plan and curvature combs of a checked shell (in mm)."""
+    from hullcad.check.lines import plot_curvature, plot_lines
+    from hullcad.check.shape import bspline_nets
+    from hullcad.exchange import faces_of as shape_faces
+
+    nets = bspline_nets(shape_faces(inspection.shell))
+    mm = network.tolerances.mm_per_unit if network is not None else 1.0
+    if lines is not None:
+        plot_lines(nets, lines, network, mm, title=f"{name}: lines plan (mm)")
+    if curvature is not None:
+        plot_curvature(nets, curvature, network, mm)
 
 
 @app.command("hexmesh")
