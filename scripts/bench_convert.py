@@ -2,7 +2,11 @@
 
 Stages: read, faces, partition, surfaces, sew, close (with ``--close``: caps and the solid's
 volume), check (the report's figures), IGES, STEP. Memory is the process's peak resident
-size after each stage (it only grows), in MB.
+size after each stage (it only grows), in MB. The STEP written is read back in mm and
+measured against the fixture's true surface (:mod:`hullcad.hulls`, both ways, max and RMS),
+with the poles, the files' sizes and the curvature sign changes along the network's own
+cuts (ours and the true surface's). ``--tradeoff``: split, exact without and with the fit
+limits, per fixture.
 """
 
 from __future__ import annotations
@@ -13,21 +17,55 @@ import tempfile
 import time
 from pathlib import Path
 
+import numpy as np
 from benchout import print_table, save
 
+from hullcad.check.cuts import parametric_cuts
+from hullcad.check.lines import cuts_of, fairness, plan_levels
+from hullcad.check.shell import read_mm
+from hullcad.check.truth import NetsSurface, ParametricSurface, measure
 from hullcad.convert import STAGES, convert, write
-from hullcad.network import read_network
+from hullcad.exchange import faces_of
+from hullcad.hulls import HULL_NAMES, hull
+from hullcad.network import Network, read_network
 
 ROOT = Path(__file__).resolve().parent.parent
 HULLS = ("type_a", "type_a_plus", "type_b", "type_c", "wigley", "series60_cb070")
+#: samples of each surface measuring the shell against its fixture's true surface
+SAMPLES = 40_000
 
 
 def peak_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
-def bench(name: str, close: bool = False) -> dict[str, object]:
-    row: dict[str, object] = {"fixture": name}
+def truth_figures(name: str, network: Network, shell: Path) -> dict[str, object]:
+    """The written shell against the fixture's parametric surface (mm): both ways, max and
+    RMS, and curvature sign changes along the network's cuts, ours and the truth's."""
+    if name not in HULL_NAMES:
+        return {}
+    mm = network.tolerances.mm_per_unit
+    ours = NetsSurface.of_faces(faces_of(read_mm(shell, network)))
+    truth = ParametricSurface(hull(name).surface, mm)
+    d = measure(ours, truth, SAMPLES)
+    levels = plan_levels(ours.nets, network, mm)
+    size = float(np.ptp(np.concatenate([n.sweep(2) for n in ours.nets]), axis=0).max())
+    true_cuts = {
+        a: parametric_cuts(hull(name).surface, a, [v / mm for v in levels[a]]) for a in levels
+    }
+    return {
+        "surface_max_mm": round(d.max, 3),
+        "surface_rms_mm": round(d.rms, 4),
+        "surface_worst_at_mm": [round(c, 1) for c in d.worst_at],
+        "sign_changes": fairness(cuts_of(ours.nets, levels), size),
+        "true_sign_changes": fairness(true_cuts, size / mm),
+    }
+
+
+def bench(
+    name: str, close: bool = False, method: str = "exact", limits: bool = True
+) -> dict[str, object]:
+    row: dict[str, object] = {"fixture": name, "method": method, "fit_limits": limits}
     t0 = time.perf_counter()
     network = read_network(ROOT / "fixtures" / f"{name}.hcn")
     row["read_s"] = round(time.perf_counter() - t0, 3)
@@ -39,18 +77,24 @@ def bench(name: str, close: bool = False) -> dict[str, object]:
         peaks[running[0]] = peak_mb()
         running[0] = starts
 
-    result = convert(network, close=close, stage=stage)
+    result = convert(network, method, close=close, stage=stage, fit_limits=limits)  # type: ignore[arg-type]
     peaks[running[0]] = peak_mb()
     for key, value in result.report["seconds"].items():
         row[f"{key}_s"] = value
     with tempfile.TemporaryDirectory() as tmp:
         written = write(result, iges=Path(tmp) / "h.igs", step=Path(tmp) / "h.stp")
         peaks["write"] = peak_mb()
+        row["iges_bytes"] = (Path(tmp) / "h.igs").stat().st_size
+        row["step_bytes"] = (Path(tmp) / "h.stp").stat().st_size
+        row.update(truth_figures(name, network, Path(tmp) / "h.stp"))
     row["iges_s"], row["step_s"] = written["iges"], written["step"]
     row["total_s"] = round(sum(v for k, v in row.items() if k.endswith("_s")), 3)  # type: ignore[misc]
     row["peak_mb"] = round(max(peaks.values()), 1)
     row["peak_mb_by_stage"] = {k: round(v, 1) for k, v in peaks.items()}
     row["patches"] = result.report["patches"]
+    row["poles"] = result.report["poles"]
+    row["layouts"] = result.report["fit_limits"]["layouts"]
+    row["unfitted"] = len(result.report["fit_limits"]["unfitted_regions"])
     row["network_max_mm"] = round(result.report["network_max_mm"], 4)
     row["max_gap_mm"] = result.report["max_gap_mm"]
     row["g1_smooth_max_deg"] = result.report["g1_smooth_max_deg"]
@@ -68,7 +112,25 @@ def main() -> None:
     parser.add_argument("--json", type=Path, default=ROOT / "bench-results" / "convert.json")
     parser.add_argument("--hulls", nargs="*", default=list(HULLS))
     parser.add_argument("--close", action="store_true", help="close each hull into a solid")
+    parser.add_argument(
+        "--tradeoff",
+        action="store_true",
+        help="per fixture: split, exact without and with the fit limits (patches, poles, error)",
+    )
     args = parser.parse_args()
+    if args.tradeoff:
+        runs = [("split", True), ("exact", False), ("exact", True)]
+        rows = [bench(n, False, m, lim) for n in args.hulls for m, lim in runs]
+        keys = ["fixture", "method", "fit_limits", "patches", "poles", "layouts", "unfitted"]
+        keys += ["surface_max_mm", "surface_rms_mm", "g1_smooth_max_deg", "network_max_mm"]
+        keys += ["step_bytes", "total_s"]
+        print_table(
+            "convert: the layout's trade-off, split and exact without and with fit limits",
+            keys,
+            rows,
+        )
+        save(args.json.with_name("convert_tradeoff.json"), {"rows": rows})
+        return
     rows = [bench(name, args.close) for name in args.hulls]
     keys = [
         "fixture",
@@ -82,6 +144,13 @@ def main() -> None:
         "network_max_mm",
         "g1_smooth_max_deg",
         "g1_smooth_p95_deg",
+        "poles",
+        "surface_max_mm",
+        "surface_rms_mm",
+        "sign_changes",
+        "true_sign_changes",
+        "iges_bytes",
+        "step_bytes",
         *(["volume_m3", "solid_valid", "solid_free_edges"] if args.close else []),
     ]
     print_table("convert: seconds per stage and peak memory", keys, rows)

@@ -134,6 +134,8 @@ def adapt(
             break
         for direction, values in along:
             nu, nv, _ = refined.net.poles.shape
+            present = refined.net.uknots if direction == "u" else refined.net.vknots
+            values = values[~np.isin(values, present)]  # split once: no knot made multiple
             grows = len(values) * (nv if direction == "u" else nu)
             if nu * nv + grows <= budget:
                 refined = _insert(refined, direction, values)

@@ -24,10 +24,10 @@ from scipy.sparse.linalg import splu
 
 from hullcad.surface.bspline import SurfaceNet, basis_ders
 
-#: the fairness energy (thin_plate or curvature_variation, set below)
-ENERGY = None
 #: weight of the fairness energy against matching the points, relative (by trace)
 FAIRNESS = 0.1
+#: the thin-plate share of the fairness energy (by typical entries), against the bubble
+BUBBLE = 1e-3
 #: rounds of holding poles at their floor
 FLOOR_ROUNDS = 8
 #: where a fit's matrix is singular, the weight (relative) holding poles where they are
@@ -145,7 +145,7 @@ def fit_interior(
     inner = inner.ravel()
     flat = net.poles.reshape(-1, 3)
     fixed = flat[~inner]
-    energy = ENERGY(net)
+    energy = curvature_variation(net)
     k = csr_matrix(energy[inner][:, inner])
     rhs = -(energy[inner][:, ~inner] @ fixed)
     if len(points):
@@ -345,17 +345,17 @@ def curvature_variation(net: SurfaceNet) -> csr_matrix:
     parameter lines (S_uuu and S_vvv, parameters scaled to lengths along the sides): zero on
     surfaces quadratic in each parameter, so a bulge that is the same from one section to
     the next costs nothing (the thin-plate energy flattens it between the curves: pillows)
-    and Wigley's biquadratic hull is fair as it is."""
+    and Wigley's biquadratic hull is fair as it is. A little thin-plate energy (BUBBLE of
+    it) is added: alone, the third-order energy does not see the bubble u(1-u)v(1-v), which
+    vanishes on the sides, so a patch with nothing inside could fold through it."""
     lu, lv = lengths(net)
     u0, u1, v0, v1 = net.bounds
     su, sv = lu / (u1 - u0), lv / (v1 - v0)
     gu = [gram(net.uknots, net.udegree, d) for d in (0, 3)]
     gv = [gram(net.vknots, net.vdegree, d) for d in (0, 3)]
-    energy = kron(gu[1], gv[0]) / su**6 + kron(gu[0], gv[1]) / sv**6
-    return csr_matrix(energy * (su * sv))
-
-
-ENERGY = curvature_variation
+    energy = csr_matrix((kron(gu[1], gv[0]) / su**6 + kron(gu[0], gv[1]) / sv**6) * (su * sv))
+    plate = thin_plate(net)
+    return csr_matrix(energy + BUBBLE * _typical(energy) / max(_typical(plate), 1e-300) * plate)
 
 
 def _typical(k: csr_matrix) -> float:
