@@ -256,6 +256,17 @@ def convert_cmd(
         ),
     ] = False,
     find_intersections: FindOpt = False,
+    fit_tol_mm: Annotated[
+        float, typer.Option(help="every network point and curve sample within this (mm)")
+    ] = 0.5,
+    max_poles: Annotated[int, typer.Option(help="poles one patch may have at most")] = 4000,
+    fit_limits: Annotated[
+        bool,
+        typer.Option(
+            help="exact: a region whose patch misses --fit-tol-mm within --max-poles (or "
+            "folds) is not one patch; the layout is solved again without it"
+        ),
+    ] = True,
 ) -> None:
     """Network to four-sided B-spline patches, sewn into a shell, written as IGES/STEP."""
     from hullcad.convert import write
@@ -268,6 +279,9 @@ def convert_cmd(
         triangles=triangles,
         mirror=mirror,
         close=close,
+        fit_tol_mm=fit_tol_mm,
+        max_poles=max_poles,
+        fit_limits=fit_limits,
     )
     with outputs.staged() as tmp:
         write(
@@ -379,6 +393,22 @@ def check_cmd(
     ] = "strict",
     json_out: JsonOpt = False,
     plot_path: PlotOpt = None,
+    lines_path: Annotated[
+        Path | None,
+        typer.Option(
+            "--lines",
+            help="picture (PNG, PDF, SVG): body plan, profile, half-breadth plan of the shell",
+            readable=False,
+        ),
+    ] = None,
+    curvature_path: Annotated[
+        Path | None,
+        typer.Option(
+            "--curvature",
+            help="picture (PNG, PDF, SVG): curvature combs on stations and waterlines",
+            readable=False,
+        ),
+    ] = None,
 ) -> None:
     """Read a hull file back, sew it without healing and check gaps, G1 and topology.
 
@@ -390,18 +420,53 @@ def check_cmd(
     from hullcad.check.shell import inspect_file
 
     require_shape(file)
-    outputs = plan([_figure("--plot", plot_path)], [file, network])
+    outputs = plan(
+        [
+            _figure("--plot", plot_path),
+            _figure("--lines", lines_path),
+            _figure("--curvature", curvature_path),
+        ],
+        [file, network],
+    )
     inspection = inspect_file(file, load(network) if network is not None else None)
     report = inspection.report(gate)  # type: ignore[arg-type]
     with outputs.staged() as tmp:
         if plot_path is not None:
             plot_inspection(inspection, report, tmp[plot_path])
+        if lines_path is not None or curvature_path is not None:
+            _plot_lines(
+                inspection,
+                load(network) if network is not None else None,
+                tmp[lines_path] if lines_path is not None else None,
+                tmp[curvature_path] if curvature_path is not None else None,
+                file.name,
+            )
     if json_out:
         _print_json(report.as_dict())
     else:
         print_report(report, console, title=f"{file}")
     if not report.passed:
         raise typer.Exit(4)
+
+
+def _plot_lines(
+    inspection: Any,
+    network: Network | None,
+    lines: Path | None,
+    curvature: Path | None,
+    name: str,
+) -> None:
+    """The lines plan and curvature combs of a checked shell (in mm)."""
+    from hullcad.check.lines import plot_curvature, plot_lines
+    from hullcad.check.shape import bspline_nets
+    from hullcad.exchange import faces_of as shape_faces
+
+    nets = bspline_nets(shape_faces(inspection.shell))
+    mm = network.tolerances.mm_per_unit if network is not None else 1.0
+    if lines is not None:
+        plot_lines(nets, lines, network, mm, title=f"{name}: lines plan (mm)")
+    if curvature is not None:
+        plot_curvature(nets, curvature, network, mm)
 
 
 @app.command("hexmesh")

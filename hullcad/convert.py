@@ -12,7 +12,7 @@ import os
 import time
 from collections import Counter
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -24,8 +24,9 @@ from hullcad.check.intent import missing_faces
 from hullcad.check.network_fit import network_distances
 from hullcad.check.seams import seams
 from hullcad.check.self_check import self_failures, shell_figures
+from hullcad.check.shape import net_figures
 from hullcad.check.shell import brepcheck_errors
-from hullcad.errors import HullcadError
+from hullcad.errors import ConversionError
 from hullcad.exchange import (
     Closed,
     CloseError,
@@ -45,13 +46,15 @@ from hullcad.exchange.intent import Intent
 from hullcad.exchange.shell import faces_of as faces_of_shape
 from hullcad.finite import dumps, finite
 from hullcad.network import Faces, Network, faces_of
-from hullcad.partition import Method, Partition, TriangleMode, partition
+from hullcad.partition import Method, Partition, TriangleMode
 from hullcad.partition.names import numbered
+from hullcad.surface.adapt import MAX_POLES
 from hullcad.surface.curves import SideCurves
+from hullcad.surface.feasible import fitted_layout
 from hullcad.surface.fit import FitBudgetError
-from hullcad.surface.patch import Patch, build_patches, singular_nodes, snapped
+from hullcad.surface.patch import Patch, build_patches, singular_nodes
 from hullcad.threads import one_blas_thread
-from hullcad.tolerance import FIT_MM, MAX_PATCHES, PATCH_POLES
+from hullcad.tolerance import FIT_MM, PATCH_POLES
 
 #: the stages :func:`convert` reports, in order
 STAGES = ("faces", "partition", "surfaces", "sew", "close", "check")
@@ -72,10 +75,6 @@ def numerical(exc: Exception) -> bool:
     return isinstance(exc, (*NUMERICAL, FitBudgetError)) or type(exc).__module__.startswith("OCP.")
 
 
-class ConversionError(HullcadError):
-    """A stage of the conversion failed numerically (the network named)."""
-
-
 @dataclass(frozen=True, eq=False)
 class Conversion:
     """Everything a hand-off script needs from one conversion."""
@@ -89,6 +88,8 @@ class Conversion:
     mirror: bool = False
     #: the closed solid, when asked for
     closed: Closed | None = None
+    #: the side curves the patches' sides are pieces of (lean, through the layout's corners)
+    sides: SideCurves | None = None
 
     @property
     def shape(self) -> Any:
@@ -172,9 +173,15 @@ def convert(
     mirror: bool = False,
     close: bool = False,
     stage: Callable[[str], None] = lambda name: None,
+    fit_tol_mm: float = FIT_MM,
+    max_poles: int = MAX_POLES,
+    fit_limits: bool = True,
 ) -> Conversion:
     """Network to sewn shell (closed into a solid with ``close``); ``stage`` is told each
-    stage's name as it starts."""
+    stage's name as it starts. Every network point and curve sample is fitted within
+    ``fit_tol_mm`` (aiming at FIT_AIM of it), each patch with at most ``max_poles`` poles;
+    with ``fit_limits`` (the exact method) a region that cannot be fitted so is not one
+    patch: the layout is solved again without it."""
     seconds: dict[str, float] = {}
 
     def timed(name: str, fn: Callable[[], Any]) -> Any:
@@ -193,17 +200,26 @@ def convert(
 
     tol = network.tolerances
     found: Faces = timed("faces", lambda: faces_of(network))
-    layout: Partition = timed(
+    fit = tol.from_mm(fit_tol_mm) * FIT_AIM
+    fitted = timed(
         "partition",
-        lambda: partition(found, method, time_limit=time_limit, triangles=triangles, seed=seed),
+        lambda: fitted_layout(
+            found,
+            method,
+            fit,
+            max_poles,
+            time_limit=time_limit,
+            triangles=triangles,
+            seed=seed,
+            limits=fit_limits,
+        ),
     )
-    if layout.patches > MAX_PATCHES:
-        raise ConversionError(
-            f"{network.source}: the layout needs {layout.patches} patches, more than the "
-            f"{MAX_PATCHES} a conversion makes"
-        )
-    fit = tol.from_mm(FIT_MM) * FIT_AIM
-    patches: list[Patch] = timed("surfaces", lambda: build_patches(layout, found, fit))
+    layout, sides = fitted.partition, fitted.sides
+    seconds["partition"] = round(fitted.partition_seconds, 3)
+    patches: list[Patch] = timed(
+        "surfaces", lambda: build_patches(layout, found, fit, sides, fitted.fits)
+    )
+    seconds["surfaces"] = round(seconds["surfaces"] + fitted.fit_seconds, 3)
     sew_tol = sewing_tolerance(network)
 
     def sew_all() -> tuple[SewResult, SewResult]:
@@ -222,7 +238,7 @@ def convert(
             closed = timed("close", lambda: close_shell(half.shape, names, sew_tol, mirror=mirror))
         except CloseError as exc:
             raise CloseError(f"{network.source}: cannot close the hull: {exc}") from None
-    checks = timed("check", lambda: _figures(network, found, patches, sewn, mirror))
+    checks = timed("check", lambda: _figures(network, found, patches, sewn, sides, mirror))
     if closed is not None:
         checks.update(_closed_figures(network, closed))
     report = {
@@ -234,6 +250,23 @@ def convert(
         "patches": len(patches),
         "lower_bound": layout.lower_bound,
         "optimal": layout.optimal,
+        "poles": sum(p.surface.NbUPoles() * p.surface.NbVPoles() for p in patches),
+        "fit_limits": {
+            "on": fit_limits,
+            "fit_tol_mm": fit_tol_mm,
+            "max_poles": max_poles,
+            "layouts": fitted.rounds,
+            "forbidden_regions": fitted.forbidden,
+            "unfitted_regions": [
+                {
+                    "faces": len(v.region),
+                    "worst_mm": tol.to_mm(v.worst),
+                    "poles": v.poles,
+                    "fold_deg": round(v.fold, 2),
+                }
+                for v in fitted.failed
+            ],
+        },
         "sewing_tolerance_mm": tol.to_mm(sew_tol),
         "mirror": mirror,
         "close": close,
@@ -243,7 +276,7 @@ def convert(
     report = finite(report)  # a figure that could not be measured is null, not Infinity
     report["gate"] = GATE
     report["gate_failures"] = self_failures(report, GATE)
-    return Conversion(network, found, layout, patches, sewn, report, mirror, closed)
+    return Conversion(network, found, layout, patches, sewn, report, mirror, closed, sides)
 
 
 def faces_from_surfaces_mirrored(faces: list[Any]) -> list[Any]:
@@ -254,12 +287,17 @@ def faces_from_surfaces_mirrored(faces: list[Any]) -> list[Any]:
 
 
 def _figures(
-    network: Network, found: Faces, patches: list[Patch], sewn: SewResult, mirror: bool = False
+    network: Network,
+    found: Faces,
+    patches: list[Patch],
+    sewn: SewResult,
+    sides: SideCurves,
+    mirror: bool = False,
 ) -> dict:
     """Shell and fit figures for the report (lengths in mm)."""
     tol = network.tolerances
     distances, per_patch = network_distances(found, patches)
-    joints = seams(found, patches, SideCurves(snapped(found.graph)))
+    joints = seams(found, patches, sides)
     return {
         "shell_faces": len(sewn.faces),
         "free_edges": sewn.free,
@@ -269,6 +307,7 @@ def _figures(
         "valid": check_valid(sewn.shape),
         **shell_figures(sewn.shape, found, mirror, tol.mm_per_unit),
         **_missing(patches, sewn, mirror),
+        **_shape(network, patches),
         "max_gap_mm": tol.to_mm(joints.max_gap),
         "g1_smooth_max_deg": round(joints.g1_smooth_max, 3),
         "g1_smooth_p95_deg": round(joints.g1_smooth_p95, 3),
@@ -292,6 +331,15 @@ def _figures(
             for p in patches
         ],
     }
+
+
+def _shape(network: Network, patches: list[Patch]) -> dict[str, float]:
+    """How far the patches (the network's half, mirrored or not) stray from the designer's
+    curves between their points, and from the lines' envelope (mm): the check's figures
+    with a network."""
+    mm = network.tolerances.mm_per_unit
+    nets = [replace(p.net, poles=p.net.poles * mm) for p in patches]
+    return net_figures(nets, network).measures()
 
 
 def _missing(patches: list[Patch], sewn: SewResult, mirror: bool) -> dict[str, Any]:

@@ -56,6 +56,13 @@ NET_POLES = 2_000_000
 #: patches one conversion makes at most: beyond, it stops with one line before surfacing
 #: (a layout this large means the curves did not merge: every polycurve its own piece)
 MAX_PATCHES = 10_000
+#: a shell may leave the lines' envelope (below their lowest point, beyond their largest
+#: half-breadth, across the centre plane) by this much at most (mm)
+ENVELOPE_MM = 0.01
+#: patch sides keep within this of the designer's interpolating splines (mm): knots the
+#: interpolant has at every point are removed while it holds (the sides' poles are rows of
+#: both patches they bound)
+LEAN_MM = 0.05
 
 
 def max_coordinate(units: str) -> float:

@@ -54,6 +54,7 @@ from scipy.spatial import cKDTree
 
 from hullcad.check.intent import SharpEdges, missing_faces
 from hullcad.check.locate import RECHECK_MM, Locator
+from hullcad.check.shape import shape_figures
 from hullcad.exchange import faces_of, read_shape, sew
 from hullcad.exchange.design import Design, read_design
 from hullcad.exchange.read import BREP_SUFFIXES
@@ -65,19 +66,20 @@ from hullcad.surface.curves import SideCurves
 from hullcad.surface.patch import snapped
 from hullcad.surface.project import project as project_points
 from hullcad.threads import one_blas_thread
-from hullcad.tolerance import FIT_MM, G1_DEG, Tolerances
+from hullcad.tolerance import ENVELOPE_MM, FIT_MM, G1_DEG, LEAN_MM, Tolerances
 
 #: sewing tolerance (mm): faces closer than this along an edge are joined, nothing is healed
 SEW_MM = 1e-3
-#: with a network, a free edge this close to the open-boundary curves is on the open boundary
-BOUNDARY_MM = 1e-3
+#: with a network, a free edge this close to the open-boundary curves (the designer's) is on
+#: the open boundary: patch sides are lean curves within LEAN_MM of them
+BOUNDARY_MM = max(1e-3, 2.0 * LEAN_MM)
 #: without a network, a free edge with another free edge this close alongside is a gap
 ALONGSIDE_MM = 1.0
 #: without a network, a shared edge whose normals turn by more than this (the median along
 #: it, so that a local defect does not make a smooth edge a chine) is a chine or knuckle
 SHARP_DEG = 20.0
 #: with a network, a shell edge this close to (and along) a network edge lies on it
-ON_NETWORK_MM = 0.01
+ON_NETWORK_MM = max(0.01, 2.0 * LEAN_MM)
 #: with a network, a face this close to one of its points off the open boundary is part of
 #: the designed surface (the fit tolerance); other faces (caps) meet it at a designed angle
 TOUCH_MM = FIT_MM
@@ -113,6 +115,9 @@ GATES: dict[str, tuple[tuple[str, str, float], ...]] = {
         ("brepcheck_errors", "==", 0),
         ("missing_faces", "==", 0),
         ("network_max_mm", "<=", FIT_MM),
+        # with a network (None, and not graded, without one)
+        ("curve_max_mm", "<=", FIT_MM),
+        ("envelope_mm", "<=", ENVELOPE_MM),
     ),
     "pdq": (
         ("max_gap_mm", "<=", 0.01),
@@ -152,6 +157,10 @@ class CheckReport:
     network_rms_mm: float | None
     missing_face_names: tuple[str, ...]
     sharp_edges_from: str
+    #: with a network: the designer's splines between their points, and the lines'
+    #: envelope (:mod:`hullcad.check.shape`)
+    curve_max_mm: float | None
+    envelope_mm: float | None
     gate: str
     passed: bool
 
@@ -309,7 +318,7 @@ def network_curves(network: Network) -> NetworkCurves:
     network points lie off the open boundary."""
     found = network_faces(network)
     graph = found.graph
-    sides = SideCurves(snapped(graph))
+    sides = SideCurves(snapped(graph), lean=0.0)
     mm = network.tolerances.mm_per_unit
     pieces = []
     for e in graph.edges:
@@ -787,7 +796,12 @@ def inspect_shape(
         "network_rms_mm": float(np.sqrt(np.mean(distances**2))) if distances is not None else None,
         "missing_face_names": tuple(lacking),
         "sharp_edges_from": "network" if net is not None else "file" if designed else "angle",
+        "curve_max_mm": None,
+        "envelope_mm": None,
     }
+    if net_model is not None:
+        both = net is not None and net.half.max(initial=0) > 0
+        measures.update(shape_figures(faces, net_model, both_halves=both).measures())
     return Inspection(path, sewn.shape, measures, tuple(findings))
 
 

@@ -7,6 +7,7 @@ exporters), :func:`recursive` (thesis 3.3.1), :func:`genetic` (thesis 3.3.2, 4.2
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Literal
 
 from hullcad.errors import NetworkError
@@ -30,9 +31,11 @@ def partition(
     seed: int | None = None,
     time_limit: float = 30.0,
     triangles: TriangleMode = "split",
+    forbid: Sequence[frozenset[int]] = (),
 ) -> Partition:
-    """Run one method with its options; GA and joint default to seed 0. A network that
-    encloses no face is refused (:class:`NetworkError`): there is nothing to partition."""
+    """Run one method with its options; GA and joint default to seed 0. ``forbid`` (exact
+    only): face sets no region may hold all of. A network that encloses no face is refused
+    (:class:`NetworkError`): there is nothing to partition."""
     if not faces.faces:
         raise NetworkError(
             "the polycurves enclose no face (do they cross, with the crossings tagged?)",
@@ -47,7 +50,7 @@ def partition(
     if method == "joint":
         return joint(faces, max_combs=max_combs, seed=seed or 0, triangles=triangles)
     if method == "exact":
-        return exact(faces, time_limit=time_limit, triangles=triangles)
+        return exact(faces, time_limit=time_limit, triangles=triangles, forbid=forbid)
     raise ValueError(f"unknown method {method!r}; one of {', '.join(METHODS)}")
 
 

@@ -23,7 +23,7 @@ MIN_GRID = 24
 MAX_GRID = 4096
 #: Gauss-Newton rounds; they stop early once every step is below STEP_STOP of the domain
 ROUNDS = 30
-STEP_STOP = 1e-13
+STEP_STOP = 1e-10
 #: times a step is halved at most when it does not bring the point closer
 HALVINGS = 6
 
@@ -83,7 +83,48 @@ def project(
     )
     u, v = refine(net, points, u, v)
     dist = np.linalg.norm(net.evaluate(u, v) - points, axis=1)
+    # a foot on the boundary may be a local minimum there, the nearest point inside: look
+    # again from the nearest inner grid sample, and keep the nearer
+    u0, u1, v0, v1 = net.bounds
+    edge = (np.isin(u, (u0, u1)) | np.isin(v, (v0, v1))) & (dist > 0.0)
+    if edge.any():
+        gu, gv = grid_params(net)
+        inner = ~(np.isin(gu, (u0, u1)) | np.isin(gv, (v0, v1)))
+        if inner.any():
+            gu, gv = gu[inner], gv[inner]
+            _, nearest = cKDTree(net.evaluate(gu, gv)).query(points[edge])
+            au, av = refine(net, points[edge], gu[nearest], gv[nearest])
+            again = np.linalg.norm(net.evaluate(au, av) - points[edge], axis=1)
+            better = again < dist[edge]
+            idx = np.flatnonzero(edge)[better]
+            u[idx], v[idx], dist[idx] = au[better], av[better], again[better]
+    u, v, dist = _from_sides(net, points, u, v, dist)
     return Projection(u, v, dist)
+
+
+#: a foot this close to a side (share of the domain) may have stalled short of it
+NEAR_SIDE = 0.01
+
+
+def _from_sides(
+    net: SurfaceNet, points: np.ndarray, u: np.ndarray, v: np.ndarray, dist: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Feet stalled just inside a side (where the surface turns sharply, no damped step
+    gains) tried again from that side, the nearer kept."""
+    u0, u1, v0, v1 = net.bounds
+    for sides, values, bound in (((u0, u1), u, u1 - u0), ((v0, v1), v, v1 - v0)):
+        for side in sides:
+            near = (np.abs(values - side) < NEAR_SIDE * bound) & (values != side) & (dist > 0)
+            if not near.any():
+                continue
+            su, sv = u[near].copy(), v[near].copy()
+            (su if values is u else sv)[:] = side
+            au, av = refine(net, points[near], su, sv)
+            again = np.linalg.norm(net.evaluate(au, av) - points[near], axis=1)
+            better = again < dist[near]
+            idx = np.flatnonzero(near)[better]
+            u[idx], v[idx], dist[idx] = au[better], av[better], again[better]
+    return u, v, dist
 
 
 def refine(
@@ -105,16 +146,17 @@ def refine(
         before = (r * r).sum(1)
         nu, nv = _step(d[1, 0], d[0, 1], r, u[idx], v[idx], (u0, u1, v0, v1))
         du, dv = nu - u[idx], nv - v[idx]
-        for _ in range(HALVINGS):
-            after = ((net.evaluate(nu, nv) - pts) ** 2).sum(1)
-            worse = after > before
-            if not worse.any():
+        # halve the steps that do not bring their point closer, re-evaluating only those
+        trying = np.arange(len(idx))
+        for _ in range(HALVINGS + 1):
+            at = (u[idx[trying]] + du[trying], v[idx[trying]] + dv[trying])
+            after = ((net.evaluate(*at) - pts[trying]) ** 2).sum(1)
+            trying = trying[after > before[trying]]
+            if not len(trying):
                 break
-            du, dv = np.where(worse, du / 2, du), np.where(worse, dv / 2, dv)
-            nu, nv = u[idx] + du, v[idx] + dv
-        else:
-            keep = ((net.evaluate(nu, nv) - pts) ** 2).sum(1) > before
-            du, dv = np.where(keep, 0.0, du), np.where(keep, 0.0, dv)
+            du[trying] /= 2
+            dv[trying] /= 2
+        du[trying], dv[trying] = 0.0, 0.0  # no step found that helps: stay
         u[idx], v[idx] = u[idx] + du, v[idx] + dv
         active[idx] = np.maximum(np.abs(du), np.abs(dv)) > STEP_STOP * span
     return u, v
