@@ -12,7 +12,7 @@ import os
 import time
 from collections import Counter
 from collections.abc import Callable
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -20,19 +20,17 @@ from OCP.BRepGProp import BRepGProp
 from OCP.GProp import GProp_GProps
 
 from hullcad.atomic import write_text
-from hullcad.check.intent import missing_faces
-from hullcad.check.network_fit import network_distances
-from hullcad.check.seams import seams
-from hullcad.check.self_check import self_failures, shell_figures
-from hullcad.check.shape import net_figures
-from hullcad.check.shell import brepcheck_errors
+from hullcad.check.self_check import (
+    closed_figures,
+    conversion_figures,
+    self_failures,
+)
 from hullcad.errors import ConversionError
 from hullcad.exchange import (
     Closed,
     CloseError,
     SewResult,
     build123d_shell,
-    check_valid,
     close_shell,
     faces_from_surfaces,
     mirror_y,
@@ -42,9 +40,9 @@ from hullcad.exchange import (
     write_iges,
     write_step,
 )
-from hullcad.exchange.intent import Intent
 from hullcad.exchange.shell import faces_of as faces_of_shape
 from hullcad.finite import dumps, finite
+from hullcad.intent import design_intent
 from hullcad.network import Faces, Network, faces_of
 from hullcad.partition import Method, Partition, TriangleMode
 from hullcad.partition.names import numbered
@@ -52,14 +50,13 @@ from hullcad.surface.adapt import MAX_POLES
 from hullcad.surface.curves import SideCurves
 from hullcad.surface.feasible import fitted_layout
 from hullcad.surface.fit import FitBudgetError
-from hullcad.surface.patch import Patch, build_patches, singular_nodes
+from hullcad.surface.patch import Patch, build_patches
 from hullcad.threads import one_blas_thread
-from hullcad.tolerance import FIT_MM, PATCH_POLES
+from hullcad.tolerance import FIT_AIM, FIT_MM
+from hullcad.tolerance import sewing_tolerance as sew_rule
 
 #: the stages :func:`convert` reports, in order
 STAGES = ("faces", "partition", "surfaces", "sew", "close", "check")
-#: fits aim at this fraction of FIT_MM, so that the check's margin is kept
-FIT_AIM = 0.4
 #: the gate convert grades its own result by (``hullcad check``'s default)
 GATE = "strict"
 
@@ -157,9 +154,9 @@ def _centre_key(face: Any) -> tuple[float, float, float]:
 
 
 def sewing_tolerance(network: Network) -> float:
-    """Sewing tolerance tied to model size: 1e-7 of the bounding-box diagonal."""
+    """Sewing tolerance tied to model size (:func:`hullcad.tolerance.sewing_tolerance`)."""
     low, high = network.bbox()
-    return max(1e-7 * float(np.linalg.norm(high - low)), 1e-9)
+    return sew_rule(float(np.linalg.norm(high - low)))
 
 
 @one_blas_thread
@@ -238,9 +235,11 @@ def convert(
             closed = timed("close", lambda: close_shell(half.shape, names, sew_tol, mirror=mirror))
         except CloseError as exc:
             raise CloseError(f"{network.source}: cannot close the hull: {exc}") from None
-    checks = timed("check", lambda: _figures(network, found, patches, sewn, sides, mirror))
+    checks = timed(
+        "check", lambda: conversion_figures(network, found, patches, sewn, sides, mirror)
+    )
     if closed is not None:
-        checks.update(_closed_figures(network, closed))
+        checks.update(closed_figures(network, closed))
     report = {
         "network": network.source,
         "units": network.units,
@@ -286,84 +285,6 @@ def faces_from_surfaces_mirrored(faces: list[Any]) -> list[Any]:
     return [f for face in faces for f in shape_faces(mirror_y(face))]
 
 
-def _figures(
-    network: Network,
-    found: Faces,
-    patches: list[Patch],
-    sewn: SewResult,
-    sides: SideCurves,
-    mirror: bool = False,
-) -> dict:
-    """Shell and fit figures for the report (lengths in mm)."""
-    tol = network.tolerances
-    distances, per_patch = network_distances(found, patches)
-    joints = seams(found, patches, sides)
-    return {
-        "shell_faces": len(sewn.faces),
-        "free_edges": sewn.free,
-        "is_shell": sewn.is_shell,
-        "open_boundary_loops": len(found.boundaries),
-        "multiple_edges": sewn.multiple,
-        "valid": check_valid(sewn.shape),
-        **shell_figures(sewn.shape, found, mirror, tol.mm_per_unit),
-        **_missing(patches, sewn, mirror),
-        **_shape(network, patches),
-        "max_gap_mm": tol.to_mm(joints.max_gap),
-        "g1_smooth_max_deg": round(joints.g1_smooth_max, 3),
-        "g1_smooth_p95_deg": round(joints.g1_smooth_p95, 3),
-        "g1_sharp_min_deg": joints.g1_sharp_min,
-        "g1_singular_nodes": singular_nodes(patches, tol.mm_per_unit),
-        "network_max_mm": tol.to_mm(float(distances.max())),
-        "network_rms_mm": tol.to_mm(float(np.sqrt(np.mean(distances**2)))),
-        "pole_budget": PATCH_POLES,
-        "fit_stopped": {p.name: p.stopped for p in patches if p.stopped},
-        "per_patch": [
-            {
-                "name": p.name,
-                "faces": len(p.region.faces),
-                "sides": p.region.side_count,
-                "interior_points": len(p.interior),
-                "network_max_mm": tol.to_mm(per_patch[p.name]),
-                "g1_field_max_deg": round(p.field_deg, 3),
-                "poles": [p.surface.NbUPoles(), p.surface.NbVPoles()],
-                "fit_stopped": p.stopped or None,
-            }
-            for p in patches
-        ],
-    }
-
-
-def _shape(network: Network, patches: list[Patch]) -> dict[str, float]:
-    """How far the patches (the network's half, mirrored or not) stray from the designer's
-    curves between their points, and from the lines' envelope (mm): the check's figures
-    with a network."""
-    mm = network.tolerances.mm_per_unit
-    nets = [replace(p.net, poles=p.net.poles * mm) for p in patches]
-    return net_figures(nets, network).measures()
-
-
-def _missing(patches: list[Patch], sewn: SewResult, mirror: bool) -> dict[str, Any]:
-    """The patches that sewing lost (by name), as the check counts a file's missing faces."""
-    names = [p.name for p in patches] * (2 if mirror else 1)  # the mirror images follow
-    intent = Intent(tuple(names), ())
-    count, lacking = missing_faces(intent, sewn.face_names(names), len(faces_of_shape(sewn.shape)))
-    return {"missing_faces": count, "missing_face_names": lacking}
-
-
-def _closed_figures(network: Network, closed: Closed) -> dict:
-    """The closed solid's figures for the report; its volume in cubic metres."""
-    metres = network.tolerances.to_mm(1.0) / 1000.0
-    return {
-        "solid_faces": len(closed.names),
-        "caps": closed.cap_counts,
-        "solid_free_edges": closed.free,
-        "solid_multiple_edges": closed.sewn.multiple,
-        "solid_valid": closed.valid,
-        "solid_brepcheck_errors": brepcheck_errors(closed.solid),
-        "volume_m3": closed.volume * metres**3,
-    }
-
-
 def write(
     conversion: Conversion,
     *,
@@ -376,8 +297,6 @@ def write(
 ) -> dict[str, float]:
     """Write the requested files (the STEP as one part per face with ``parts``); seconds
     per writer."""
-    from hullcad.intent import design_intent
-
     units = conversion.network.units
     names = conversion.names
     shape = conversion.shape

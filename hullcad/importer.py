@@ -71,11 +71,11 @@ def _unit_of(mm: float) -> Unit | None:
 def _reader(path: Path) -> Callable[[Path], Any]:
     suffix = path.suffix.lower()
     if suffix in (".igs", ".iges"):
-        from hullcad.exchange.wireframe import read_iges_curves
+        from hullcad.exchange.curve_files import read_iges_curves
 
         return read_iges_curves
     if suffix in (".stp", ".step"):
-        from hullcad.exchange.wireframe import read_step_curves
+        from hullcad.exchange.curve_files import read_step_curves
 
         return read_step_curves
     if suffix == ".3dm":

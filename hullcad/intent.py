@@ -9,24 +9,20 @@ caps meet, the corner is designed: every such shared edge is a ``corner`` stretc
 from __future__ import annotations
 
 from collections.abc import Iterator
+from typing import TYPE_CHECKING
 
 import numpy as np
 from OCP.BRepAdaptor import BRepAdaptor_Curve
-from OCP.collections import (
-    IndexedDataMap_TopoDS_Shape_List_TopoDS_Shape_TopTools_ShapeMapHasher as EdgeFaceMap,
-)
-from OCP.collections import IndexedMap_TopoDS_Shape_TopTools_ShapeMapHasher as ShapeMap
-from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE
-from OCP.TopExp import TopExp
-from OCP.TopoDS import TopoDS
 
-from hullcad.convert import Conversion
-from hullcad.exchange import faces_of
 from hullcad.exchange.intent import Intent, Kind, Stretch, rounded
+from hullcad.exchange.shell import edge_uses
 from hullcad.network import Faces
 from hullcad.surface.continuity import Seam, find_seams, is_sharp
 from hullcad.surface.curves import SideCurves
-from hullcad.surface.patch import curve_sharpness, snapped
+from hullcad.surface.patch import curve_sharpness
+
+if TYPE_CHECKING:
+    from hullcad.convert import Conversion
 
 
 def _runs(faces: Faces, sides: SideCurves, seam: Seam) -> Iterator[tuple[Kind, int, float, float]]:
@@ -61,7 +57,7 @@ def _runs(faces: Faces, sides: SideCurves, seam: Seam) -> Iterator[tuple[Kind, i
 def _network_stretches(conversion: Conversion) -> list[Stretch]:
     """The chine and knuckle pieces of every seam of the half hull, in mm."""
     graph = conversion.faces.graph
-    sides = SideCurves(snapped(graph))
+    sides = conversion.sides  # the lean curves the patches' sides were cut from
     mm = conversion.network.tolerances.mm_per_unit
     keys = [p.keys for p in conversion.patches]
     out = []
@@ -77,24 +73,17 @@ def _network_stretches(conversion: Conversion) -> list[Stretch]:
 def _corner_stretches(conversion: Conversion) -> list[Stretch]:
     """Every shared edge of the written shape between faces of different groups (half,
     its mirror image, caps) or between two caps, in mm."""
-    shape = conversion.shape
-    faces = faces_of(shape)
     groups = conversion.groups
-    index = ShapeMap()
-    for face in faces:
-        index.Add(face)
-    ancestors = EdgeFaceMap()
-    TopExp.MapShapesAndAncestors_s(shape, TopAbs_EDGE, TopAbs_FACE, ancestors)
     mm = conversion.network.tolerances.mm_per_unit
     out = []
-    for i in range(1, ancestors.Extent() + 1):
-        users = sorted({index.FindIndex(f) - 1 for f in ancestors.FindFromIndex(i)})
+    for edge, used in edge_uses(conversion.shape):
+        users = sorted(set(used))
         if len(users) != 2:
             continue
         a, b = (groups[k] for k in users)
         if a == b and a != "cap":
             continue
-        curve = BRepAdaptor_Curve(TopoDS.Edge(ancestors.FindKey(i)))
+        curve = BRepAdaptor_Curve(edge)
         t0, t1 = curve.FirstParameter(), curve.LastParameter()
         ends = [np.array(curve.Value(t).Coord()) * mm for t in (t0, 0.5 * (t0 + t1), t1)]
         p, q, r = (rounded(e) for e in ends)

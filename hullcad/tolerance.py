@@ -33,6 +33,18 @@ KNUCKLE_DEG = 2.0
 FIT_MM = 0.5
 #: the G1 angle allowed across smooth shared sides (degrees)
 G1_DEG = 0.5
+#: fits aim at this share of FIT_MM, so that the check's margin is kept
+FIT_AIM = 0.4
+#: a patch is refitted along a smooth seam until it is within this of the seam's normal
+#: field (degrees): below half of G1_DEG, so that the two patches meet within G1_DEG
+FIELD_DEG = 0.4 * G1_DEG
+#: sewing tolerance of a conversion: this share of the bounding-box diagonal, at least
+#: SEW_FLOOR (model units)
+SEW_SHARE = 1e-7
+SEW_FLOOR = 1e-9
+#: the pdq gate's limits (a looser data-quality profile than the strict gate's)
+PDQ_GAP_MM = 0.01
+PDQ_G1_DEG = 3.0
 #: coordinates of a network must lie within this many metres of the origin (1000 km, in any
 #: UNITS): no ship is 1 km long, and up to 1e6 m a double still resolves 2e-7 mm, far below
 #: the checker's 1e-4 mm gap gate; beyond it squares and products head for overflow (1e300)
@@ -92,3 +104,8 @@ class Tolerances:
     def from_mm(self, value_mm: float) -> float:
         """A length in millimetres, in model units."""
         return value_mm / self.mm_per_unit
+
+
+def sewing_tolerance(diagonal: float) -> float:
+    """The sewing tolerance for a model whose bounding box has this diagonal."""
+    return max(SEW_SHARE * diagonal, SEW_FLOOR)

@@ -11,7 +11,8 @@ from scipy.sparse import csr_matrix
 from scipy.sparse import random as sparse_random
 
 from hullcad.surface.bspline import SurfaceNet, from_net, greville, to_net
-from hullcad.surface.fit import BandedCholesky, thin_plate
+from hullcad.surface.fairness import thin_plate
+from hullcad.surface.fit import BandedCholesky
 from hullcad.surface.project import project
 
 

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import conversion_of
 from OCP.BRep import BRep_Builder, BRep_Tool
 from OCP.BRepAdaptor import BRepAdaptor_Surface
 from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace, BRepBuilderAPI_Transform
@@ -28,14 +29,8 @@ from OCP.gp import gp_Pnt, gp_Trsf, gp_Vec
 from OCP.TopAbs import TopAbs_REVERSED
 from OCP.TopoDS import TopoDS_Compound, TopoDS_Face, TopoDS_Shape
 
-from hullcad.check.shell import (
-    FIELDS,
-    GATES,
-    CheckReport,
-    check_file,
-    gate_failures,
-    inspect_file,
-)
+from hullcad.check.gates import FIELDS, GATES, CheckReport, gate_failures
+from hullcad.check.shell import check_file, inspect_file
 from hullcad.convert import convert, write
 from hullcad.errors import HullcadError
 from hullcad.exchange import ExchangeError, faces_from_surfaces, faces_of, read_shape, write_step
@@ -69,7 +64,7 @@ def converted(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Converted |
         network = FIXTURES / f"{name}.hcn"
         files = Converted(network, folder / "hull.igs", folder / "hull.stp", folder / "hull.brep")
         try:
-            conversion = convert(read_network(network))
+            conversion = conversion_of(name)
             write(conversion, iges=files.iges, step=files.step, brep=files.brep)
         except (HullcadError, ValueError) as exc:
             out[name] = f"{name} could not be converted and written: {exc}"
@@ -484,7 +479,7 @@ def test_network_distances_on_a_trimmed_face() -> None:
     from OCP.GeomAPI import GeomAPI_PointsToBSplineSurface
     from OCP.gp import gp_Pnt
 
-    from hullcad.check.shell import network_distances
+    from hullcad.check.flaws import network_distances
 
     grid = Array2_gp_Pnt(1, 6, 1, 6)
     for i in range(6):
@@ -515,7 +510,7 @@ def test_network_distances_on_a_rational_surface() -> None:
     from OCP.GeomConvert import GeomConvert
     from OCP.gp import gp_Ax3
 
-    from hullcad.check.shell import network_distances
+    from hullcad.check.flaws import network_distances
 
     cylinder = Geom_CylindricalSurface(gp_Ax3(), 1000.0)
     nurbs = GeomConvert.SurfaceToBSplineSurface_s(

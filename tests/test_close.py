@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import sections
+from conftest import conversion_of
 from OCP.BRep import BRep_Tool
 from OCP.BRepAlgoAPI import BRepAlgoAPI_Common
 from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox
@@ -27,7 +28,8 @@ from OCP.TopAbs import TopAbs_FACE, TopAbs_REVERSED, TopAbs_SOLID
 from OCP.TopExp import TopExp_Explorer
 from OCP.TopoDS import TopoDS, TopoDS_Shape
 
-from hullcad.check.shell import Inspection, gate_failures, inspect_file
+from hullcad.check.gates import gate_failures
+from hullcad.check.shell import Inspection, inspect_file
 from hullcad.convert import Conversion, convert, sewing_tolerance, write
 from hullcad.exchange import (
     CloseError,
@@ -63,7 +65,7 @@ GAUSS = 6
 
 @pytest.fixture(scope="module")
 def closed() -> dict[str, Conversion]:
-    return {name: convert(read_network(FIXTURES / f"{name}.hcn"), close=True) for name in HULLS}
+    return {name: conversion_of(name, close=True) for name in HULLS}
 
 
 def hull_flux(solid: TopoDS_Shape, names: list[str]) -> float:

@@ -16,19 +16,21 @@ import numpy as np
 import pytest
 from gridnet import GridSpec, grid_network
 
+from hullcad.check.gates import CheckReport
 from hullcad.check.seams import SeamReport, seams
-from hullcad.check.shell import CheckReport, check_file
+from hullcad.check.shell import check_file
 from hullcad.exchange import faces_from_surfaces, sew, write_iges, write_step
 from hullcad.network import Faces, Network, faces_of, read_network
+from hullcad.network.graph import snapped
 from hullcad.partition import Partition, partition
 from hullcad.partition.regions import region_of
 from hullcad.surface.bspline import from_net
 from hullcad.surface.curves import SideCurves
-from hullcad.surface.patch import Patch, build_patches, snapped
+from hullcad.surface.patch import Patch, build_patches
+from hullcad.tolerance import FIT_MM, G1_DEG
 
 FIXTURES = Path(__file__).resolve().parents[1] / "fixtures"
-G1_DEG = 0.5
-NETWORK_MM = 0.5
+NETWORK_MM = FIT_MM
 
 
 @dataclass(frozen=True, eq=False)

@@ -192,10 +192,10 @@ def test_pictures_in_the_format_named(suffix: str, tmp_path: Path) -> None:
 
 
 def test_hexmesh_check_and_demo(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    import hullcad.cli
+    import hullcad.commands.check
 
     shown: dict[str, list[float]] = {}
-    real_bar = hullcad.cli.progress_bar
+    real_bar = hullcad.commands.check.progress_bar
 
     @contextlib.contextmanager
     def recording(title: str, total: float) -> Iterator[object]:
@@ -207,7 +207,7 @@ def test_hexmesh_check_and_demo(tmp_path: Path, monkeypatch: pytest.MonkeyPatch)
 
             yield record
 
-    monkeypatch.setattr(hullcad.cli, "progress_bar", recording)
+    monkeypatch.setattr(hullcad.commands.check, "progress_bar", recording)
     vtu, png = tmp_path / "m.vtu", tmp_path / "m.svg"
     result = invoke("hexmesh", FIXTURES / "tiny_quad.hcn", "--size", "1", "-o", vtu, "--som",
                     "--plot", png, "--json")  # fmt: skip
@@ -365,7 +365,12 @@ def no_computation(monkeypatch: pytest.MonkeyPatch) -> None:
     def forbidden(*args: object, **kwargs: object) -> None:
         pytest.fail("computed before refusing the output")
 
-    for target in ("hullcad.network.faces_of", "hullcad.cli.faces_of", "hullcad.convert.convert"):
+    for target in (
+        "hullcad.network.faces_of",
+        "hullcad.commands.network.faces_of",
+        "hullcad.commands.slice.faces_of",
+        "hullcad.convert.convert",
+    ):
         monkeypatch.setattr(target, forbidden)
 
 

@@ -7,14 +7,15 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import conversion_of
 
 from hullcad.check.locate import locate
 from hullcad.convert import Conversion, convert, write
 from hullcad.exchange import faces_of as shape_faces
 from hullcad.exchange import read_names, read_shape
 from hullcad.network import read_network
+from hullcad.network.graph import snapped
 from hullcad.surface.curves import SideCurves, sample
-from hullcad.surface.patch import snapped
 from hullcad.tolerance import LEAN_MM
 
 FIXTURES = Path(__file__).parent.parent / "fixtures"
@@ -22,7 +23,7 @@ FIXTURES = Path(__file__).parent.parent / "fixtures"
 
 @pytest.fixture(scope="module")
 def series60() -> Conversion:
-    return convert(read_network(FIXTURES / "series60_cb070.hcn"))
+    return conversion_of("series60_cb070")
 
 
 def test_sides_are_exactly_the_shared_curves(series60: Conversion) -> None:
@@ -98,8 +99,8 @@ def test_files_read_back(series60: Conversion, tmp_path: Path) -> None:
 
 
 def test_mirror_doubles_the_shell(tmp_path: Path) -> None:
-    half = convert(read_network(FIXTURES / "series60_cb070.hcn"))
-    both = convert(read_network(FIXTURES / "series60_cb070.hcn"), mirror=True)
+    half = conversion_of("series60_cb070")
+    both = conversion_of("series60_cb070", mirror=True)
     assert both.report["shell_faces"] == 2 * half.report["shell_faces"]
     assert both.report["is_shell"]
     # the starboard faces are named after their port images, and written so
@@ -121,7 +122,7 @@ def test_split_layout_converts(triangles: str) -> None:
 
 
 def test_same_input_same_geometry() -> None:
-    a = convert(read_network(FIXTURES / "series60_cb070.hcn"))
+    a = conversion_of("series60_cb070")  # converted earlier in this process, or now
     b = convert(read_network(FIXTURES / "series60_cb070.hcn"))
     for p, q in zip(a.patches, b.patches, strict=True):
         assert p.name == q.name

@@ -19,10 +19,12 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
+from conftest import conversion_of
 from OCP.BRepBuilderAPI import BRepBuilderAPI_Transform
 from OCP.gp import gp_Trsf, gp_Vec
 
-from hullcad.check.shell import check_file, gate_failures
+from hullcad.check.gates import gate_failures
+from hullcad.check.shell import check_file
 from hullcad.convert import Conversion, convert, write
 from hullcad.exchange import ExchangeError, faces_of, read_names, write_iges, write_step
 from hullcad.exchange.design import iges_design, in_child, read_design
@@ -53,7 +55,7 @@ class Written:
 
 def convert_and_write(folder: Path, name: str, mirror: bool, close: bool) -> Written:
     """``name`` converted (mirrored, closed) and written to ``folder``."""
-    conversion = convert(read_network(FIXTURES / f"{name}.hcn"), mirror=mirror, close=close)
+    conversion = conversion_of(name, mirror=mirror, close=close)
     files = Written(conversion, folder / "hull.igs", folder / "hull.stp")
     write(conversion, iges=files.iges, step=files.step)
     return files

@@ -12,11 +12,11 @@ import sys
 from pathlib import Path
 
 import pytest
+from conftest import conversion_of
 
-from hullcad.convert import Conversion, convert, write
+from hullcad.convert import Conversion, write
 from hullcad.exchange import read_brep, shell_volume
 from hullcad.interop.cadquery import CadqueryError, load_brep, to_cadquery
-from hullcad.network import read_network
 
 FIXTURES = Path(__file__).resolve().parents[1] / "fixtures"
 HAS_CADQUERY = importlib.util.find_spec("cadquery") is not None
@@ -24,7 +24,7 @@ HAS_CADQUERY = importlib.util.find_spec("cadquery") is not None
 
 @pytest.fixture(scope="module")
 def closed() -> Conversion:
-    return convert(read_network(FIXTURES / "tiny_quad.hcn"), close=True)
+    return conversion_of("tiny_quad", close=True)
 
 
 def test_the_cadquery_side_imports_no_ocp_nor_numpy() -> None:

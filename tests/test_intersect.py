@@ -9,8 +9,9 @@ import numpy as np
 import pytest
 from test_reader import EXAMPLE  # tests/ is on sys.path under pytest
 
+from hullcad.network.contacts import closest_points
 from hullcad.network.hcn import format_hcn, parse_hcn
-from hullcad.network.intersect import closest_points, find_intersections
+from hullcad.network.intersect import find_intersections
 from hullcad.network.model import Network, Polycurve
 
 

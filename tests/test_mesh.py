@@ -12,15 +12,14 @@ from pathlib import Path
 import meshio
 import numpy as np
 import pytest
+from conftest import conversion_of
 from scipy.spatial import cKDTree
 
-from hullcad.convert import convert
 from hullcad.exchange import faces_of, mirror_y, sew, write_step
 from hullcad.mesh import HexMesh, MeshError, hexagonal, quality, som, write_obj, write_vtu
 from hullcad.mesh.honeycomb import honeycomb
 from hullcad.mesh.model import INNER
 from hullcad.mesh.quality import Quality
-from hullcad.network import read_network
 
 ROOT = Path(__file__).resolve().parent.parent
 FIXTURES = ROOT / "fixtures"
@@ -38,12 +37,12 @@ def _length(shape) -> float:
 
 @pytest.fixture(scope="module")
 def wigley():
-    return convert(read_network(FIXTURES / "wigley.hcn")).shape
+    return conversion_of("wigley").shape
 
 
 @pytest.fixture(scope="module")
 def type_a_conversion():
-    return convert(read_network(FIXTURES / "type_a.hcn"))
+    return conversion_of("type_a")
 
 
 @pytest.fixture(scope="module")
@@ -191,7 +190,7 @@ def type_b_meshes() -> tuple[HexMesh, HexMesh, HexMesh]:
     the fit of the cells near the edges)."""
     from hullcad.mesh import Schedule
 
-    shape = convert(read_network(FIXTURES / "type_b.hcn")).shape
+    shape = conversion_of("type_b").shape
     mesh = hexagonal(shape, _length(shape) / 100)
     return mesh, som(mesh, Schedule(evaluations=0)), som(mesh)
 

@@ -15,14 +15,15 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import conversion_of
 from scipy.interpolate import BSpline
 from scipy.spatial import cKDTree
 
-from hullcad.convert import convert, write
+from hullcad.convert import write
 from hullcad.errors import HullcadError
 from hullcad.network import Network, faces_of, read_network
+from hullcad.network.graph import snapped
 from hullcad.surface.curves import SideCurves
-from hullcad.surface.patch import snapped
 
 gmsh = pytest.importorskip("gmsh")
 pyiges = pytest.importorskip("pyiges")
@@ -63,7 +64,7 @@ def converted(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Converted |
             network, folder / "hull.igs", folder / "hull.stp", open_boundary_mm(network)
         )
         try:
-            write(convert(network), iges=files.iges, step=files.step)
+            write(conversion_of(name), iges=files.iges, step=files.step)
         except (HullcadError, ValueError) as exc:
             out[name] = f"{name} could not be converted and written: {exc}"
         else:

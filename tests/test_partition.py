@@ -4,6 +4,7 @@ patches; exact is never worse than the others and its optimum is checked by brut
 from __future__ import annotations
 
 import itertools
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -168,3 +169,17 @@ def test_split_counts_n_quads_per_n_sided_face() -> None:
     degenerate = partition(faces, "split", triangles="degenerate")
     triangles = sum(1 for f in faces.faces if f.sides == 3)
     assert result.patches - degenerate.patches == 2 * triangles
+
+
+def test_the_registry_holds_every_method_once() -> None:
+    from hullcad.network import read_network
+    from hullcad.partition import METHODS, REGISTRY
+
+    assert tuple(REGISTRY) == METHODS == ("split", "recursive", "ga", "joint", "exact")
+    found = faces_of(
+        read_network(Path(__file__).resolve().parents[1] / "fixtures" / "tiny_quad.hcn")
+    )
+    with pytest.raises(ValueError, match="unknown triangle mode 'degenrate'"):
+        partition(found, "split", triangles="degenrate")  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="unknown method 'best'"):
+        partition(found, "best")  # type: ignore[arg-type]

@@ -175,8 +175,8 @@ def test_curves_along_one_line_are_one_line_error(name: str, tmp_path: Path) -> 
 def quad_sides() -> tuple:
     """The four side curves of fixtures/tiny_quad.hcn, counter-clockwise."""
     from hullcad.network import faces_of, read_network
+    from hullcad.network.graph import snapped
     from hullcad.surface.curves import SideCurves
-    from hullcad.surface.patch import snapped
 
     network = read_network(FIXTURES / "tiny_quad.hcn")
     sides = SideCurves(snapped(faces_of(network).graph))
@@ -255,13 +255,13 @@ def test_a_dense_keel_converts_in_bounded_memory() -> None:
 
 
 def test_a_moved_patch_fails_the_gate_by_name() -> None:
-    # the report's own figures graded by check/shell.py's GATES: one patch moved 0.01 mm
+    # the report's own figures graded by check/gates.py's GATES: one patch moved 0.01 mm
     # off its neighbours leaves gaps along its sides and free edges that are not open
     # boundary, and both are named
     from OCP.gp import gp_Trsf, gp_Vec
 
-    from hullcad.check.self_check import self_failures
-    from hullcad.convert import _figures, convert, sewing_tolerance
+    from hullcad.check.self_check import conversion_figures, self_failures
+    from hullcad.convert import convert, sewing_tolerance
     from hullcad.exchange import faces_from_surfaces, sew
     from hullcad.network import read_network
     from hullcad.surface.bspline import to_net
@@ -280,7 +280,7 @@ def test_a_moved_patch_fails_the_gate_by_name() -> None:
     ]
     tol = sewing_tolerance(network)
     sewn = sew(faces_from_surfaces([p.surface for p in patches], tol), tol)
-    figures = _figures(network, conversion.faces, patches, sewn, conversion.sides)
+    figures = conversion_figures(network, conversion.faces, patches, sewn, conversion.sides)
     failures = self_failures(figures)
     named = {line.split(" ")[0] for line in failures}
     assert named == {"max_gap_mm", "free_edges_gaps"}, failures

@@ -169,10 +169,10 @@ def _entry(manifest: Path, where: int, row: Mapping[str, Any]) -> Entry:
 
 def validate(options: Options, place: str = "") -> Options:
     """``options``, or a :class:`BatchError` naming the first value no stage accepts."""
-    from hullcad.check.shell import GATES
-    from hullcad.partition import METHODS
+    from hullcad.check.gates import GATES
+    from hullcad.partition import METHODS, TRIANGLE_MODES
 
-    allowed = {"method": METHODS, "gate": tuple(GATES), "triangles": ("split", "degenerate")}
+    allowed = {"method": METHODS, "gate": tuple(GATES), "triangles": TRIANGLE_MODES}
     for name, choices in allowed.items():
         value = getattr(options, name)
         if value not in choices:

@@ -26,7 +26,9 @@ from rich.console import Console
 from rich.table import Table
 from scipy.spatial import cKDTree
 
-from hullcad.check.shell import GATES, CheckReport, EdgeFinding, Inspection
+from hullcad.check.edges import EdgeFinding
+from hullcad.check.gates import GATES, CheckReport
+from hullcad.check.shell import Inspection
 from hullcad.exchange import faces_of
 from hullcad.figures import save_figure
 

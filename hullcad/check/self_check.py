@@ -1,14 +1,17 @@
-"""``convert``'s own result graded by the check's gate (:data:`hullcad.check.shell.GATES`).
+"""``convert``'s own result graded by the check's gate (:data:`hullcad.check.gates.GATES`).
 
 The conversion knows its network, so it measures what the gate grades without reading the
 file back: the gap and G1 angle along every seam (:mod:`seams`), and here the free edges of
 the sewn shell that are gaps (not on the network's open boundary, nor its mirror image with
-``--mirror``) and the shape's ``BRepCheck_Analyzer`` findings. :func:`gate_figures` gives
-the report's figures under the gate's names, :func:`self_failures` the failing ones.
+``--mirror``) and the shape's ``BRepCheck_Analyzer`` findings, faces lost in sewing, the
+network's points and splines and the lines' envelope. :func:`conversion_figures` gives the
+report's figures, :func:`gate_figures` them under the gate's names, :func:`self_failures`
+the failing ones.
 """
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -16,27 +19,31 @@ from OCP.BRepAdaptor import BRepAdaptor_Curve
 from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt
 from OCP.TopoDS import TopoDS_Shape
 
-from hullcad.check.shell import (
-    BOUNDARY_MM,
-    GATES,
-    CurveIndex,
-    brepcheck_errors,
-    curve_index,
-    gate_failures,
-    on_curves,
-)
+from hullcad.check.curve_index import CurveIndex, curve_index, on_curves
+from hullcad.check.design_curves import BOUNDARY_MM
+from hullcad.check.flaws import brepcheck_errors
+from hullcad.check.gates import GATES, gate_failures
+from hullcad.check.intent import missing_faces
+from hullcad.check.network_fit import network_distances
+from hullcad.check.seams import seams
+from hullcad.check.shape import net_figures
+from hullcad.exchange import Closed, SewResult, check_valid
+from hullcad.exchange.intent import Intent
 from hullcad.exchange.shell import as_topods, free_edges
+from hullcad.exchange.shell import faces_of as faces_of_shape
+from hullcad.network import Network
 from hullcad.network.faces import Faces
 from hullcad.surface.curves import SideCurves
-from hullcad.surface.patch import snapped
+from hullcad.surface.patch import Patch, singular_nodes
+from hullcad.tolerance import PATCH_POLES
 
 #: points along each free edge that must all lie on the open boundary
 FREE_SAMPLES = 9
 
 
-def open_boundary(found: Faces, mirror: bool = False) -> CurveIndex | None:
-    """The open boundary's side curves (model units), with their mirror images in y = 0."""
-    sides = SideCurves(snapped(found.graph))
+def open_boundary(found: Faces, sides: SideCurves, mirror: bool = False) -> CurveIndex | None:
+    """The open boundary's side curves (model units, cut from the conversion's ``sides``),
+    with their mirror images in y = 0."""
     edges = sorted({d >> 1 for loop in found.boundaries for d in loop})
     pieces = []
     plane = gp_Ax2(gp_Pnt(0.0, 0.0, 0.0), gp_Dir(0.0, 1.0, 0.0))
@@ -62,12 +69,12 @@ def free_gaps(shape: TopoDS_Shape, boundary: CurveIndex | None, within: float) -
 
 
 def shell_figures(
-    shape: TopoDS_Shape, found: Faces, mirror: bool, mm_per_unit: float
+    shape: TopoDS_Shape, found: Faces, sides: SideCurves, mirror: bool, mm_per_unit: float
 ) -> dict[str, int]:
     """The sewn shell's gap edges and BRepCheck findings, for the report."""
     within = BOUNDARY_MM / mm_per_unit
     return {
-        "free_edges_gaps": free_gaps(shape, open_boundary(found, mirror), within),
+        "free_edges_gaps": free_gaps(shape, open_boundary(found, sides, mirror), within),
         "brepcheck_errors": brepcheck_errors(as_topods(shape)),
     }
 
@@ -95,3 +102,81 @@ def self_failures(report: dict[str, Any], gate: str = "strict") -> list[str]:
             unmeasured.append(f"{name} could not be measured")
         values[name] = limit if value is None else value  # the rest graded as they are
     return unmeasured + gate_failures(values, gate)
+
+
+def conversion_figures(
+    network: Network,
+    found: Faces,
+    patches: list[Patch],
+    sewn: SewResult,
+    sides: SideCurves,
+    mirror: bool = False,
+) -> dict:
+    """Shell and fit figures for the report (lengths in mm)."""
+    tol = network.tolerances
+    distances, per_patch = network_distances(found, patches)
+    joints = seams(found, patches, sides)
+    return {
+        "shell_faces": len(sewn.faces),
+        "free_edges": sewn.free,
+        "is_shell": sewn.is_shell,
+        "open_boundary_loops": len(found.boundaries),
+        "multiple_edges": sewn.multiple,
+        "valid": check_valid(sewn.shape),
+        **shell_figures(sewn.shape, found, sides, mirror, tol.mm_per_unit),
+        **_missing(patches, sewn, mirror),
+        **_shape_figures(network, patches),
+        "max_gap_mm": tol.to_mm(joints.max_gap),
+        "g1_smooth_max_deg": round(joints.g1_smooth_max, 3),
+        "g1_smooth_p95_deg": round(joints.g1_smooth_p95, 3),
+        "g1_sharp_min_deg": joints.g1_sharp_min,
+        "g1_singular_nodes": singular_nodes(patches, tol.mm_per_unit),
+        "network_max_mm": tol.to_mm(float(distances.max())),
+        "network_rms_mm": tol.to_mm(float(np.sqrt(np.mean(distances**2)))),
+        "pole_budget": PATCH_POLES,
+        "fit_stopped": {p.name: p.stopped for p in patches if p.stopped},
+        "per_patch": [
+            {
+                "name": p.name,
+                "faces": len(p.region.faces),
+                "sides": p.region.side_count,
+                "interior_points": len(p.interior),
+                "network_max_mm": tol.to_mm(per_patch[p.name]),
+                "g1_field_max_deg": round(p.field_deg, 3),
+                "poles": [p.surface.NbUPoles(), p.surface.NbVPoles()],
+                "fit_stopped": p.stopped or None,
+            }
+            for p in patches
+        ],
+    }
+
+
+def _shape_figures(network: Network, patches: list[Patch]) -> dict[str, float]:
+    """How far the patches (the network's half, mirrored or not) stray from the designer's
+    curves between their points, and from the lines' envelope (mm): the check's figures
+    with a network."""
+    mm = network.tolerances.mm_per_unit
+    nets = [replace(p.net, poles=p.net.poles * mm) for p in patches]
+    return net_figures(nets, network).measures()
+
+
+def _missing(patches: list[Patch], sewn: SewResult, mirror: bool) -> dict[str, Any]:
+    """The patches that sewing lost (by name), as the check counts a file's missing faces."""
+    names = [p.name for p in patches] * (2 if mirror else 1)  # the mirror images follow
+    intent = Intent(tuple(names), ())
+    count, lacking = missing_faces(intent, sewn.face_names(names), len(faces_of_shape(sewn.shape)))
+    return {"missing_faces": count, "missing_face_names": lacking}
+
+
+def closed_figures(network: Network, closed: Closed) -> dict:
+    """The closed solid's figures for the report; its volume in cubic metres."""
+    metres = network.tolerances.to_mm(1.0) / 1000.0
+    return {
+        "solid_faces": len(closed.names),
+        "caps": closed.cap_counts,
+        "solid_free_edges": closed.free,
+        "solid_multiple_edges": closed.sewn.multiple,
+        "solid_valid": closed.valid,
+        "solid_brepcheck_errors": brepcheck_errors(closed.solid),
+        "volume_m3": closed.volume * metres**3,
+    }

@@ -23,9 +23,12 @@ from hullcad.check.truth import NetsSurface
 from hullcad.network import Network
 from hullcad.surface.bspline import SurfaceNet, to_net
 from hullcad.surface.curves import SideCurves
+from hullcad.tolerance import FIT_AIM, FIT_MM
 
 #: samples of every curve's spline between two of its points
 CURVE_SAMPLES = 8
+#: curve samples farther than this (mm, what a fit aims at) are looked for again globally
+RECHECK_MM = FIT_AIM * FIT_MM
 #: surface samples per knot span (each way) when the shell is swept for its envelope
 ENVELOPE_SAMPLES = 6
 
@@ -91,9 +94,10 @@ def net_figures(
     if not nets:
         return ShapeFigures(np.inf, np.inf, (0.0, 0.0, 0.0), np.inf, np.inf, np.inf, np.inf)
     shell_surface = NetsSurface(nets)
-    d = shell_surface.distance(samples)
+    d = shell_surface.distance(samples, recheck=RECHECK_MM)
     if both_halves:
-        d = np.minimum(d, shell_surface.distance(samples * np.array([1.0, -1.0, 1.0])))
+        image = samples * np.array([1.0, -1.0, 1.0])
+        d = np.minimum(d, shell_surface.distance(image, recheck=RECHECK_MM))
     k = int(np.argmax(d))
     shell = np.concatenate([net.sweep(ENVELOPE_SAMPLES) for net in nets])
     lowest, widest = float(samples[:, 2].min()), float(samples[:, 1].max())

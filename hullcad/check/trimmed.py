@@ -12,17 +12,15 @@ from collections.abc import Sequence
 
 import numpy as np
 from OCP.BRep import BRep_Tool
-from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeVertex, BRepBuilderAPI_Transform
+from OCP.BRepBuilderAPI import BRepBuilderAPI_Transform
 from OCP.BRepClass import BRepClass_FaceClassifier
-from OCP.BRepExtrema import BRepExtrema_DistShapeShape
-from OCP.BRepGProp import BRepGProp
 from OCP.BRepMesh import BRepMesh_IncrementalMesh
 from OCP.Geom import Geom_BSplineSurface
 from OCP.gp import gp_Pnt, gp_Pnt2d, gp_Trsf
-from OCP.GProp import GProp_GProps
 from OCP.TopAbs import TopAbs_OUT
 from OCP.TopoDS import TopoDS, TopoDS_Face
 
+from hullcad.check.flaws import face_area, face_distance
 from hullcad.check.report import _triangles
 from hullcad.check.truth import Samples
 from hullcad.surface.bspline import to_net
@@ -46,10 +44,10 @@ class ModelSurface:
 
     def sample(self, count: int) -> Samples:
         pts, areas = [], []
-        total = sum(_face_area(f) for f in self.faces)
+        total = sum(face_area(f) for f in self.faces)
         for face in self.faces:
-            share = _face_area(face) / max(total, 1e-300)
-            size = np.sqrt(_face_area(face) / max(count * share, 1.0))
+            share = face_area(face) / max(total, 1e-300)
+            size = np.sqrt(face_area(face) / max(count * share, 1.0))
             BRepMesh_IncrementalMesh(face, max(size / 4, 1e-9), False, 0.2, True)
             tris = _triangles(face)
             if not len(tris):
@@ -66,7 +64,7 @@ class ModelSurface:
         best = np.full(len(points), np.inf)
         for face, net in zip(self.faces, self.nets, strict=True):
             if net is None:
-                best = np.minimum(best, [_extrema(face, p) for p in points])
+                best = np.minimum(best, [face_distance(face, p) for p in points])
                 continue
             proj = project(net, points)
             near = np.flatnonzero(proj.distance < best)
@@ -74,18 +72,6 @@ class ModelSurface:
                 inside = BRepClass_FaceClassifier(
                     face, gp_Pnt2d(float(proj.u[i]), float(proj.v[i])), 1e-7
                 ).State()
-                d = proj.distance[i] if inside != TopAbs_OUT else _extrema(face, points[i])
+                d = proj.distance[i] if inside != TopAbs_OUT else face_distance(face, points[i])
                 best[i] = min(best[i], d)
         return best
-
-
-def _face_area(face: TopoDS_Face) -> float:
-    props = GProp_GProps()
-    BRepGProp.SurfaceProperties_s(face, props)
-    return abs(props.Mass())
-
-
-def _extrema(face: TopoDS_Face, point: np.ndarray) -> float:
-    vertex = BRepBuilderAPI_MakeVertex(gp_Pnt(*map(float, point))).Vertex()
-    found = BRepExtrema_DistShapeShape(vertex, face)
-    return float(found.Value()) if found.IsDone() else np.inf

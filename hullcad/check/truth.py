@@ -21,7 +21,8 @@ from OCP.Geom import Geom_BSplineSurface
 from OCP.TopoDS import TopoDS_Face
 from scipy.spatial import cKDTree
 
-from hullcad.surface.bspline import SurfaceNet, to_net
+from hullcad.check.locate import Locator
+from hullcad.surface.bspline import SurfaceNet, from_net, to_net
 from hullcad.surface.project import grid_params, project
 
 #: samples per unit of the surface's size are chosen from this many along its longest side
@@ -167,9 +168,12 @@ class NetsSurface:
             np.concatenate([p.points for p in parts]), np.concatenate([p.weights for p in parts])
         )
 
-    def distance(self, points: np.ndarray) -> np.ndarray:
+    def distance(self, points: np.ndarray, recheck: float | None = None) -> np.ndarray:
         """Distance of each point to the nearest surface: projected (from each surface's own
-        seed grid) onto every surface whose samples come within reach of the best so far."""
+        seed grid) onto every surface whose samples come within reach of the best so far.
+        Points left farther than ``recheck`` are looked for again globally (OCCT, surface
+        and sides): a local projection can settle across a narrow fold from a point that
+        lies on a side (a keel between a skeg and the bottom)."""
         points = np.asarray(points, float).reshape(-1, 3)
         best = np.full(len(points), np.inf)
         near = []
@@ -187,6 +191,14 @@ class NetsSurface:
             todo = np.flatnonzero(d - reach <= best)
             if len(todo):
                 best[todo] = np.minimum(best[todo], project(self.nets[k], points[todo]).distance)
+        if recheck is not None:
+            locators: dict[int, Locator] = {}
+            for i in np.flatnonzero(best > recheck):
+                for k in order:
+                    d, reach = near[k]
+                    if d[i] - reach <= best[i]:
+                        found = locators.setdefault(int(k), Locator(from_net(self.nets[k])))
+                        best[i] = min(best[i], found.distance(points[i]))
         return best
 
 

@@ -14,8 +14,10 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from OCP.Bnd import Bnd_Box
 from OCP.BRep import BRep_Builder, BRep_Tool
 from OCP.BRepAdaptor import BRepAdaptor_Curve
+from OCP.BRepBndLib import BRepBndLib
 from OCP.BRepBuilderAPI import (
     BRepBuilderAPI_MakeFace,
     BRepBuilderAPI_MakeVertex,
@@ -75,16 +77,56 @@ def faces_from_surfaces(
     return faces
 
 
-def _edge_faces(shape: TopoDS_Shape) -> list[tuple[TopoDS_Edge, int]]:
-    """Each non-degenerate edge with the number of face uses (a seam counts twice)."""
+def edge_uses(
+    shape: TopoDS_Shape, faces: Sequence[TopoDS_Face] | None = None
+) -> list[tuple[TopoDS_Edge, list[int]]]:
+    """Each non-degenerate edge of ``shape`` with the faces using it, as indices into
+    ``faces`` (:func:`faces_of` by default); a seam lists its face twice."""
+    shape = as_topods(shape)
+    index = ShapeMap()
+    for face in faces_of(shape) if faces is None else faces:
+        index.Add(face)
     ancestors = EdgeFaceMap()
-    TopExp.MapShapesAndAncestors_s(as_topods(shape), TopAbs_EDGE, TopAbs_FACE, ancestors)
+    TopExp.MapShapesAndAncestors_s(shape, TopAbs_EDGE, TopAbs_FACE, ancestors)
     uses = []
     for i in range(1, ancestors.Extent() + 1):
         edge = TopoDS.Edge(ancestors.FindKey(i))
         if not BRep_Tool.Degenerated_s(edge):
-            uses.append((edge, ancestors.FindFromIndex(i).Size()))
+            uses.append((edge, [index.FindIndex(f) - 1 for f in ancestors.FindFromIndex(i)]))
     return uses
+
+
+def _edge_faces(shape: TopoDS_Shape) -> list[tuple[TopoDS_Edge, int]]:
+    """Each non-degenerate edge with the number of face uses (a seam counts twice)."""
+    return [(edge, len(users)) for edge, users in edge_uses(shape)]
+
+
+def children(shape: TopoDS_Shape) -> list[TopoDS_Shape]:
+    """The shapes directly inside ``shape`` (a compound's members, a shell's faces)."""
+    out = []
+    it = TopoDS_Iterator(shape)
+    while it.More():
+        out.append(it.Value())
+        it.Next()
+    return out
+
+
+def one_shell(shape: TopoDS_Shape) -> TopoDS_Shape | None:
+    """The shell ``shape`` is, or the one shell that compounds of one member hold; None
+    for anything else."""
+    while shape.ShapeType() == TopAbs_COMPOUND:
+        inside = children(shape)
+        if len(inside) != 1:
+            return None
+        shape = inside[0]
+    return TopoDS.Shell(shape) if shape.ShapeType() == TopAbs_SHELL else None
+
+
+def diagonal(shape: TopoDS_Shape) -> float:
+    """The diagonal of the shape's bounding box."""
+    box = Bnd_Box()
+    BRepBndLib.Add_s(as_topods(shape), box)
+    return float(box.CornerMin().Distance(box.CornerMax()))
 
 
 def free_edges(shape: TopoDS_Shape) -> list[TopoDS_Edge]:
@@ -149,13 +191,9 @@ def overused_edges(shape: TopoDS_Shape, tolerance: float) -> list[TopoDS_Edge]:
 def _single_shell(shape: TopoDS_Shape) -> TopoDS_Shape:
     """``shape`` as a ``TopoDS_Shell`` when it is one, or a compound of just one shell."""
     if shape.ShapeType() == TopAbs_COMPOUND:
-        children = []
-        it = TopoDS_Iterator(shape)
-        while it.More():
-            children.append(it.Value())
-            it.Next()
-        if len(children) == 1:
-            shape = children[0]
+        inside = children(shape)
+        if len(inside) == 1:
+            shape = inside[0]
     if shape.ShapeType() == TopAbs_FACE:  # sewing one face gives the face: make it a shell
         shell = TopoDS_Shell()
         builder = BRep_Builder()

@@ -332,10 +332,6 @@ class ShellGeometry:
 
     def bbox_diagonal(self) -> float:
         """Diagonal of the shape's bounding box."""
-        from OCP.Bnd import Bnd_Box
-        from OCP.BRepBndLib import BRepBndLib
+        from hullcad.exchange.shell import diagonal
 
-        box = Bnd_Box()
-        BRepBndLib.Add_s(self.shape, box)
-        low, high = np.array(box.CornerMin().Coord()), np.array(box.CornerMax().Coord())
-        return float(np.linalg.norm(high - low))
+        return diagonal(self.shape)

@@ -11,8 +11,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from OCP.TopAbs import TopAbs_COMPOUND, TopAbs_SHELL
-from OCP.TopoDS import TopoDS_Iterator, TopoDS_Shape
+from OCP.TopoDS import TopoDS_Shape
 
 from hullcad.exchange.read import (
     BREP_SUFFIXES,
@@ -25,33 +24,15 @@ from hullcad.exchange.read import (
 NETWORK_SUFFIXES = (".hcn", ".json")
 
 
-def _one_shell(shape: TopoDS_Shape) -> bool:
-    """Whether ``shape`` is a shell, or a compound holding just one."""
-    while shape.ShapeType() == TopAbs_COMPOUND:
-        it = TopoDS_Iterator(shape)
-        children = []
-        while it.More():
-            children.append(it.Value())
-            it.Next()
-        if len(children) != 1:
-            return False
-        shape = children[0]
-    return shape.ShapeType() == TopAbs_SHELL
-
-
 def shell_of(shape: TopoDS_Shape) -> TopoDS_Shape:
-    """``shape`` itself when it is one shell, else its faces sewn (1e-7 of its size)."""
-    from OCP.Bnd import Bnd_Box
-    from OCP.BRepBndLib import BRepBndLib
+    """``shape`` itself when it is one shell, else its faces sewn (the sewing rule of
+    :func:`hullcad.tolerance.sewing_tolerance`)."""
+    from hullcad.exchange.shell import diagonal, faces_of, one_shell, sew
+    from hullcad.tolerance import sewing_tolerance
 
-    from hullcad.exchange.shell import faces_of, sew
-
-    if _one_shell(shape):
+    if one_shell(shape) is not None:
         return shape
-    box = Bnd_Box()
-    BRepBndLib.Add_s(shape, box)
-    diagonal = box.CornerMin().Distance(box.CornerMax())
-    return sew(faces_of(shape), max(1e-7 * diagonal, 1e-9)).shape
+    return sew(faces_of(shape), sewing_tolerance(diagonal(shape))).shape
 
 
 def load_shape(

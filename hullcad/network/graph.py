@@ -7,7 +7,7 @@ direction: dart ``2*e`` runs along the polycurve (start to end), ``2*e + 1`` aga
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cached_property
 
 import networkx as nx
@@ -190,3 +190,17 @@ def _cluster(points: np.ndarray, tolerance: float) -> np.ndarray:
     # relabel by first appearance so node numbering follows the file
     rank = np.argsort(np.argsort(first))
     return rank[labels]
+
+
+def snapped(graph: CurveGraph) -> Network:
+    """The network with every node point moved onto its node, so that side curves meeting at
+    a corner meet exactly (points tagged within TOLERANCE are otherwise only that close)."""
+    curves = []
+    for ci, curve in enumerate(graph.network.polycurves):
+        points = np.array(curve.points)
+        for e in graph.curve_edges[ci]:
+            edge = graph.edges[e]
+            points[edge.first] = graph.nodes[edge.start]
+            points[edge.last] = graph.nodes[edge.end]
+        curves.append(replace(curve, points=points))
+    return replace(graph.network, polycurves=tuple(curves))

@@ -7,8 +7,9 @@ exporters), :func:`recursive` (thesis 3.3.1), :func:`genetic` (thesis 3.3.2, 4.2
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from typing import Literal
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any, Literal, get_args
 
 from hullcad.errors import NetworkError
 from hullcad.network.faces import Faces
@@ -20,44 +21,61 @@ from hullcad.partition.recursive import recursive
 from hullcad.partition.split import split
 
 Method = Literal["split", "recursive", "ga", "joint", "exact"]
-METHODS: tuple[str, ...] = ("split", "recursive", "ga", "joint", "exact")
+TRIANGLE_MODES: tuple[str, ...] = get_args(TriangleMode)
 
 
-def partition(
-    faces: Faces,
-    method: Method = "exact",
-    *,
-    max_combs: int = 3,
-    seed: int | None = None,
-    time_limit: float = 30.0,
-    triangles: TriangleMode = "split",
-    forbid: Sequence[frozenset[int]] = (),
-) -> Partition:
-    """Run one method with its options; GA and joint default to seed 0. ``forbid`` (exact
-    only): face sets no region may hold all of. A network that encloses no face is refused
-    (:class:`NetworkError`): there is nothing to partition."""
+@dataclass(frozen=True)
+class Options:
+    """Every method's options; each method reads the ones it takes."""
+
+    max_combs: int = 3
+    seed: int | None = None
+    time_limit: float = 30.0
+    triangles: TriangleMode = "split"
+    forbid: Sequence[frozenset[int]] = ()
+
+
+#: the methods, by name: each a function of the faces and the options (GA and joint seeded
+#: with 0 by default)
+REGISTRY: dict[str, Callable[[Faces, Options], Partition]] = {
+    "split": lambda f, o: split(f, o.triangles),
+    "recursive": lambda f, o: recursive(
+        f, max_combs=o.max_combs, seed=o.seed, triangles=o.triangles
+    ),
+    "ga": lambda f, o: genetic(f, seed=o.seed or 0, triangles=o.triangles),
+    "joint": lambda f, o: joint(f, max_combs=o.max_combs, seed=o.seed or 0, triangles=o.triangles),
+    "exact": lambda f, o: exact(f, time_limit=o.time_limit, triangles=o.triangles, forbid=o.forbid),
+}
+METHODS: tuple[str, ...] = get_args(Method)
+
+
+def partition(faces: Faces, method: Method = "exact", **options: Any) -> Partition:
+    """Run one method (:data:`REGISTRY`) with its :class:`Options`. ``forbid`` (exact only):
+    face sets no region may hold all of. A network that encloses no face is refused
+    (:class:`NetworkError`): there is nothing to partition; an unknown method or triangle
+    mode is a ValueError naming the ones there are."""
+    if method not in REGISTRY:
+        raise ValueError(f"unknown method {method!r}; one of {', '.join(METHODS)}")
+    chosen = Options(**options)
+    if chosen.triangles not in TRIANGLE_MODES:
+        raise ValueError(
+            f"unknown triangle mode {chosen.triangles!r}; one of {', '.join(TRIANGLE_MODES)}"
+        )
     if not faces.faces:
         raise NetworkError(
             "the polycurves enclose no face (do they cross, with the crossings tagged?)",
             source=faces.graph.network.source,
         )
-    if method == "split":
-        return split(faces, triangles)
-    if method == "recursive":
-        return recursive(faces, max_combs=max_combs, seed=seed, triangles=triangles)
-    if method == "ga":
-        return genetic(faces, seed=seed or 0, triangles=triangles)
-    if method == "joint":
-        return joint(faces, max_combs=max_combs, seed=seed or 0, triangles=triangles)
-    if method == "exact":
-        return exact(faces, time_limit=time_limit, triangles=triangles, forbid=forbid)
-    raise ValueError(f"unknown method {method!r}; one of {', '.join(METHODS)}")
+    return REGISTRY[method](faces, chosen)
 
 
 __all__ = [
     "GAParameters",
     "METHODS",
+    "REGISTRY",
+    "TRIANGLE_MODES",
     "Method",
+    "Options",
     "Partition",
     "Region",
     "TriangleMode",

@@ -20,7 +20,6 @@ from hullcad.surface.envelope import Floor
 from hullcad.surface.fit import fit_interior
 from hullcad.surface.project import project
 from hullcad.surface.rounds import (
-    FIELD_DEG,
     POLE_BUDGET,
     SINGULAR,
     Fitted,
@@ -28,6 +27,7 @@ from hullcad.surface.rounds import (
     _insert,
     _mid_spans,
 )
+from hullcad.tolerance import FIELD_DEG
 
 #: parameter corrections at most per round of knots
 CORRECTIONS = 12

@@ -17,19 +17,17 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.linalg import LinAlgError
-from numpy.polynomial.legendre import leggauss
 from scipy.linalg import cho_solve_banded, cholesky_banded
-from scipy.sparse import block_diag, bmat, csr_matrix, diags, identity, kron
+from scipy.sparse import block_diag, bmat, csr_matrix, diags, identity
 from scipy.sparse.linalg import splu
 
 from hullcad.errors import HullcadError
-from hullcad.surface.bspline import SurfaceNet, basis_ders
+from hullcad.surface.bspline import SurfaceNet
+from hullcad.surface.fairness import curvature_variation, typical
 from hullcad.tolerance import PATCH_POLES, SOLVE_MB
 
 #: weight of the fairness energy against matching the points, relative (by trace)
 FAIRNESS = 0.1
-#: the thin-plate share of the fairness energy (by typical entries), against the bubble
-BUBBLE = 1e-3
 #: rounds of holding poles at their floor
 FLOOR_ROUNDS = 8
 #: where a fit's matrix is singular, the weight (relative) holding poles where they are
@@ -80,52 +78,6 @@ class Planes:
 
     def __len__(self) -> int:
         return len(self.u)
-
-
-def lengths(net: SurfaceNet) -> tuple[float, float]:
-    """Mean length of the patch's u and v iso-curves (model units), from its four sides."""
-    s = np.linspace(0.0, 1.0, 33)
-    u0, u1, v0, v1 = net.bounds
-    us, vs = u0 + s * (u1 - u0), v0 + s * (v1 - v0)
-
-    def length(u: np.ndarray, v: np.ndarray) -> float:
-        return float(np.linalg.norm(np.diff(net.evaluate(u, v), axis=0), axis=1).sum())
-
-    lu = 0.5 * (length(us, np.full_like(us, v0)) + length(us, np.full_like(us, v1)))
-    lv = 0.5 * (length(np.full_like(vs, u0), vs) + length(np.full_like(vs, u1), vs))
-    return max(lu, 1e-12), max(lv, 1e-12)
-
-
-def gram(knots: np.ndarray, degree: int, d: int) -> csr_matrix:
-    """G[i, k] = integral of N_i^(d) N_k^(d) over the domain (exact Gauss quadrature)."""
-    x, w = leggauss(degree + 1)
-    spans = np.unique(knots)
-    a, b = spans[:-1], spans[1:]
-    pts = ((a[:, None] + b[:, None]) / 2 + (b - a)[:, None] / 2 * x[None, :]).ravel()
-    wts = ((b - a)[:, None] / 2 * w[None, :]).ravel()
-    span, ders = basis_ders(knots, degree, pts, d)
-    n = len(knots) - degree - 1
-    rows = np.repeat(np.arange(len(pts)), degree + 1)
-    cols = ((span - degree)[:, None] + np.arange(degree + 1)[None, :]).ravel()
-    design = csr_matrix((ders[:, d, :].ravel(), (rows, cols)), shape=(len(pts), n))
-    return csr_matrix(design.T @ diags(wts) @ design)
-
-
-def thin_plate(net: SurfaceNet) -> csr_matrix:
-    """K with poles . K poles the thin-plate energy of the surface, its parameters scaled to
-    lengths along the sides (so a long, narrow patch bends as easily both ways): Kronecker
-    products of the one-dimensional Gram matrices of the basis and its derivatives."""
-    lu, lv = lengths(net)
-    u0, u1, v0, v1 = net.bounds
-    su, sv = lu / (u1 - u0), lv / (v1 - v0)
-    gu = [gram(net.uknots, net.udegree, d) for d in range(3)]
-    gv = [gram(net.vknots, net.vdegree, d) for d in range(3)]
-    energy = (
-        kron(gu[2], gv[0]) / su**4
-        + 2.0 * kron(gu[1], gv[1]) / (su * sv) ** 2
-        + kron(gu[0], gv[2]) / sv**4
-    )
-    return csr_matrix(energy * (su * sv))
 
 
 def fit_interior(
@@ -183,7 +135,7 @@ def fit_interior(
             points = points * np.sqrt(weights)[:, None]
         bi, bf = b[:, inner], b[:, ~inner]
         kb = csr_matrix(bi.T @ bi)
-        weight = fairness * _typical(kb) / max(_typical(k), 1e-300)
+        weight = fairness * typical(kb) / max(typical(k), 1e-300)
         if normals is not None:
             try:
                 solved = _tangent_solve(
@@ -375,30 +327,3 @@ class BandedCholesky:
         out = np.empty_like(rhs, dtype=float)
         out[self.order] = cho_solve_banded((self.factor, False), rhs[self.order])
         return out
-
-
-def curvature_variation(net: SurfaceNet) -> csr_matrix:
-    """K with poles . K poles the integral of the squared third derivatives along the
-    parameter lines (S_uuu and S_vvv, parameters scaled to lengths along the sides): zero on
-    surfaces quadratic in each parameter, so a bulge that is the same from one section to
-    the next costs nothing (the thin-plate energy flattens it between the curves: pillows)
-    and Wigley's biquadratic hull is fair as it is. A little thin-plate energy (BUBBLE of
-    it) is added: alone, the third-order energy does not see the bubble u(1-u)v(1-v), which
-    vanishes on the sides, so a patch with nothing inside could fold through it."""
-    lu, lv = lengths(net)
-    u0, u1, v0, v1 = net.bounds
-    su, sv = lu / (u1 - u0), lv / (v1 - v0)
-    gu = [gram(net.uknots, net.udegree, d) for d in (0, 3)]
-    gv = [gram(net.vknots, net.vdegree, d) for d in (0, 3)]
-    energy = csr_matrix((kron(gu[1], gv[0]) / su**6 + kron(gu[0], gv[1]) / sv**6) * (su * sv))
-    plate = thin_plate(net)
-    return csr_matrix(energy + BUBBLE * _typical(energy) / max(_typical(plate), 1e-300) * plate)
-
-
-def _typical(k: csr_matrix) -> float:
-    """A matrix's typical diagonal entry (the median of the non-zero ones): the scale that
-    balances fairness against the points, which the largest entries (short knot spans, an
-    energy of third derivatives grows as span^-5) must not set."""
-    d = np.abs(k.diagonal())
-    d = d[d > 0]
-    return float(np.median(d)) if len(d) else 0.0

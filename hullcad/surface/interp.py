@@ -25,7 +25,7 @@ from scipy.sparse.linalg import splu
 
 from hullcad.highs import quiet_highs
 from hullcad.surface.bspline import basis_ders, insert_knot
-from hullcad.surface.fit import gram
+from hullcad.surface.fairness import gram
 
 #: samples per interval checking whether the first interpolant keeps the data's shape
 CHECK_SAMPLES = 16

@@ -18,8 +18,7 @@ import numpy as np
 from OCP.Geom import Geom_BSplineSurface
 
 from hullcad.network.faces import Faces
-from hullcad.network.graph import CurveGraph
-from hullcad.network.model import Network
+from hullcad.network.graph import CurveGraph, snapped
 from hullcad.partition.model import Partition, Region, TriangleMode
 from hullcad.partition.names import numbered, region_names
 from hullcad.surface.adapt import MAX_POLES, adapt
@@ -108,20 +107,6 @@ def curve_samples(faces: Faces, sides: SideCurves, region: Region) -> np.ndarray
             f = np.arange(1, CURVE_SAMPLES + 1) / (CURVE_SAMPLES + 1)
             out.append(spline((t[:-1, None] + f[None, :] * np.diff(t)[:, None]).ravel()))
     return np.concatenate(out) if out else np.zeros((0, 3))
-
-
-def snapped(graph: CurveGraph) -> Network:
-    """The network with every node point moved onto its node, so that side curves meeting at
-    a corner meet exactly (points tagged within TOLERANCE are otherwise only that close)."""
-    curves = []
-    for ci, curve in enumerate(graph.network.polycurves):
-        points = np.array(curve.points)
-        for e in graph.curve_edges[ci]:
-            edge = graph.edges[e]
-            points[edge.first] = graph.nodes[edge.start]
-            points[edge.last] = graph.nodes[edge.end]
-        curves.append(replace(curve, points=points))
-    return replace(graph.network, polycurves=tuple(curves))
 
 
 def side_key(sides: SideCurves, ref: SideRef) -> SideKey:

@@ -98,33 +98,7 @@ def project(
             better = again < dist[edge]
             idx = np.flatnonzero(edge)[better]
             u[idx], v[idx], dist[idx] = au[better], av[better], again[better]
-    u, v, dist = _from_sides(net, points, u, v, dist)
     return Projection(u, v, dist)
-
-
-#: a foot this close to a side (share of the domain) may have stalled short of it
-NEAR_SIDE = 0.01
-
-
-def _from_sides(
-    net: SurfaceNet, points: np.ndarray, u: np.ndarray, v: np.ndarray, dist: np.ndarray
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Feet stalled just inside a side (where the surface turns sharply, no damped step
-    gains) tried again from that side, the nearer kept."""
-    u0, u1, v0, v1 = net.bounds
-    for sides, values, bound in (((u0, u1), u, u1 - u0), ((v0, v1), v, v1 - v0)):
-        for side in sides:
-            near = (np.abs(values - side) < NEAR_SIDE * bound) & (values != side) & (dist > 0)
-            if not near.any():
-                continue
-            su, sv = u[near].copy(), v[near].copy()
-            (su if values is u else sv)[:] = side
-            au, av = refine(net, points[near], su, sv)
-            again = np.linalg.norm(net.evaluate(au, av) - points[near], axis=1)
-            better = again < dist[near]
-            idx = np.flatnonzero(near)[better]
-            u[idx], v[idx], dist[idx] = au[better], av[better], again[better]
-    return u, v, dist
 
 
 def refine(

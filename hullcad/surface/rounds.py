@@ -21,13 +21,12 @@ from hullcad.surface.continuity import ACROSS
 from hullcad.surface.coons import coons
 from hullcad.surface.fit import fit_interior, within_budget
 from hullcad.surface.project import project
+from hullcad.tolerance import FIELD_DEG
 
 #: knot spans a patch gets at least in each direction
 MIN_SPANS = 4
 #: fit rounds: refit, reproject, add knots where points (or the field) are missed
 ROUNDS = 14
-#: a patch may turn its normal this far (degrees) from a seam's field: two patches, twice
-FIELD_DEG = 0.2
 #: knot spans shorter than this (of the domain) are not split again
 MIN_SPAN = 1e-4
 #: knots stop being added for the field after this many rounds in which the worst angle to
