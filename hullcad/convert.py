@@ -21,7 +21,7 @@ from OCP.GProp import GProp_GProps
 
 from hullcad.atomic import write_text
 from hullcad.check.self_check import closed_figures, conversion_figures, self_failures
-from hullcad.errors import HullcadError
+from hullcad.errors import ConversionError
 from hullcad.exchange import (
     Closed,
     CloseError,
@@ -40,14 +40,15 @@ from hullcad.exchange.shell import faces_of as faces_of_shape
 from hullcad.finite import dumps, finite
 from hullcad.intent import design_intent
 from hullcad.network import Faces, Network, faces_of
-from hullcad.network.graph import snapped
-from hullcad.partition import Method, Partition, TriangleMode, partition
+from hullcad.partition import Method, Partition, TriangleMode
 from hullcad.partition.names import numbered
+from hullcad.surface.adapt import MAX_POLES
 from hullcad.surface.curves import SideCurves
+from hullcad.surface.feasible import fitted_layout
 from hullcad.surface.fit import FitBudgetError
 from hullcad.surface.patch import Patch, build_patches
 from hullcad.threads import one_blas_thread
-from hullcad.tolerance import FIT_AIM, FIT_MM, MAX_PATCHES
+from hullcad.tolerance import FIT_AIM, FIT_MM
 from hullcad.tolerance import sewing_tolerance as sew_rule
 
 #: the stages :func:`convert` reports, in order
@@ -65,10 +66,6 @@ def numerical(exc: Exception) -> bool:
     """Whether ``exc`` is a numerical failure of numpy or of the OCCT kernel (or a fit
     beyond its budget)."""
     return isinstance(exc, (*NUMERICAL, FitBudgetError)) or type(exc).__module__.startswith("OCP.")
-
-
-class ConversionError(HullcadError):
-    """A stage of the conversion failed numerically (the network named)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -169,9 +166,15 @@ def convert(
     mirror: bool = False,
     close: bool = False,
     stage: Callable[[str], None] = lambda name: None,
+    fit_tol_mm: float = FIT_MM,
+    max_poles: int = MAX_POLES,
+    fit_limits: bool = True,
 ) -> Conversion:
     """Network to sewn shell (closed into a solid with ``close``); ``stage`` is told each
-    stage's name as it starts."""
+    stage's name as it starts. Every network point and curve sample is fitted within
+    ``fit_tol_mm`` (aiming at FIT_AIM of it), each patch with at most ``max_poles`` poles;
+    with ``fit_limits`` (the exact method) a region that cannot be fitted so is not one
+    patch: the layout is solved again without it."""
     seconds: dict[str, float] = {}
 
     def timed(name: str, fn: Callable[[], Any]) -> Any:
@@ -190,18 +193,26 @@ def convert(
 
     tol = network.tolerances
     found: Faces = timed("faces", lambda: faces_of(network))
-    layout: Partition = timed(
+    fit = tol.from_mm(fit_tol_mm) * FIT_AIM
+    fitted = timed(
         "partition",
-        lambda: partition(found, method, time_limit=time_limit, triangles=triangles, seed=seed),
+        lambda: fitted_layout(
+            found,
+            method,
+            fit,
+            max_poles,
+            time_limit=time_limit,
+            triangles=triangles,
+            seed=seed,
+            limits=fit_limits,
+        ),
     )
-    if layout.patches > MAX_PATCHES:
-        raise ConversionError(
-            f"{network.source}: the layout needs {layout.patches} patches, more than the "
-            f"{MAX_PATCHES} a conversion makes"
-        )
-    fit = tol.from_mm(FIT_MM) * FIT_AIM
-    sides = SideCurves(snapped(found.graph))  # every side of every patch is cut from these
-    patches: list[Patch] = timed("surfaces", lambda: build_patches(layout, found, fit, sides))
+    layout, sides = fitted.partition, fitted.sides
+    seconds["partition"] = round(fitted.partition_seconds, 3)
+    patches: list[Patch] = timed(
+        "surfaces", lambda: build_patches(layout, found, fit, sides, fitted.fits)
+    )
+    seconds["surfaces"] = round(seconds["surfaces"] + fitted.fit_seconds, 3)
     sew_tol = sewing_tolerance(network)
 
     def sew_all() -> tuple[SewResult, SewResult]:
@@ -234,6 +245,23 @@ def convert(
         "patches": len(patches),
         "lower_bound": layout.lower_bound,
         "optimal": layout.optimal,
+        "poles": sum(p.surface.NbUPoles() * p.surface.NbVPoles() for p in patches),
+        "fit_limits": {
+            "on": fit_limits,
+            "fit_tol_mm": fit_tol_mm,
+            "max_poles": max_poles,
+            "layouts": fitted.rounds,
+            "forbidden_regions": fitted.forbidden,
+            "unfitted_regions": [
+                {
+                    "faces": len(v.region),
+                    "worst_mm": tol.to_mm(v.worst),
+                    "poles": v.poles,
+                    "fold_deg": round(v.fold, 2),
+                }
+                for v in fitted.failed
+            ],
+        },
         "sewing_tolerance_mm": tol.to_mm(sew_tol),
         "mirror": mirror,
         "close": close,

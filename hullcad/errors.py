@@ -16,6 +16,11 @@ def located(message: str, source: str | None, line: int | None, curve: str | Non
     return f"{where}:{curve_part} {message}"
 
 
+class ConversionError(HullcadError):
+    """A stage of the conversion failed numerically, or its layout is beyond what one
+    conversion makes (the network named)."""
+
+
 class NetworkWarning(UserWarning):
     """Network input that was mended on reading (merged repeated points), as one located line."""
 

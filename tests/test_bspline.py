@@ -11,7 +11,8 @@ from scipy.sparse import csr_matrix
 from scipy.sparse import random as sparse_random
 
 from hullcad.surface.bspline import SurfaceNet, from_net, greville, to_net
-from hullcad.surface.fit import BandedCholesky, thin_plate
+from hullcad.surface.fairness import thin_plate
+from hullcad.surface.fit import BandedCholesky
 from hullcad.surface.project import project
 
 
@@ -40,7 +41,9 @@ def test_derivatives_match_occ(net: SurfaceNet) -> None:
         mine = [d[0, 0, k], d[1, 0, k], d[0, 1, k], d[2, 0, k], d[0, 2, k], d[1, 1, k]]
         for a, b in zip(occ, mine, strict=True):
             np.testing.assert_allclose(b, a, atol=1e-9)
-    np.testing.assert_allclose(net.basis(u, v, 1, 0) @ net.poles.reshape(-1, 3), d[1, 0])
+    np.testing.assert_allclose(
+        net.basis(u, v, 1, 0) @ net.poles.reshape(-1, 3), d[1, 0], atol=1e-12
+    )
     np.testing.assert_array_equal(to_net(surface).poles, net.poles)
 
 

@@ -19,9 +19,11 @@ from hullcad.network import faces_of as network_faces
 from hullcad.network.graph import snapped
 from hullcad.surface.continuity import is_sharp
 from hullcad.surface.curves import SideCurves
+from hullcad.tolerance import LEAN_MM
 
-#: with a network, a free edge this close to the open-boundary curves is on the open boundary
-BOUNDARY_MM = 1e-3
+#: with a network, a free edge this close to the open-boundary curves (the designer's) is on
+#: the open boundary: patch sides are lean curves within LEAN_MM of them
+BOUNDARY_MM = max(1e-3, 2.0 * LEAN_MM)
 
 
 @dataclass(frozen=True, eq=False)
@@ -49,7 +51,7 @@ def network_curves(network: Network) -> NetworkCurves:
     network points lie off the open boundary."""
     found = network_faces(network)
     graph = found.graph
-    sides = SideCurves(snapped(graph))
+    sides = SideCurves(snapped(graph), lean=0.0)
     mm = network.tolerances.mm_per_unit
     pieces = []
     for e in graph.edges:

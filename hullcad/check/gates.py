@@ -6,7 +6,7 @@ import json
 from dataclasses import dataclass, fields
 from typing import Any, Literal
 
-from hullcad.tolerance import FIT_MM, G1_DEG, PDQ_G1_DEG, PDQ_GAP_MM, Tolerances
+from hullcad.tolerance import ENVELOPE_MM, FIT_MM, G1_DEG, PDQ_G1_DEG, PDQ_GAP_MM, Tolerances
 
 Gate = Literal["strict", "pdq"]
 
@@ -22,6 +22,9 @@ GATES: dict[str, tuple[tuple[str, str, float], ...]] = {
         ("brepcheck_errors", "==", 0),
         ("missing_faces", "==", 0),
         ("network_max_mm", "<=", FIT_MM),
+        # with a network (None, and not graded, without one)
+        ("curve_max_mm", "<=", FIT_MM),
+        ("envelope_mm", "<=", ENVELOPE_MM),
     ),
     "pdq": (
         ("max_gap_mm", "<=", PDQ_GAP_MM),
@@ -60,6 +63,10 @@ class CheckReport:
     network_rms_mm: float | None
     missing_face_names: tuple[str, ...]
     sharp_edges_from: str
+    #: with a network: the designer's splines between their points, and the lines'
+    #: envelope (:mod:`hullcad.check.shape`)
+    curve_max_mm: float | None
+    envelope_mm: float | None
     gate: str
     passed: bool
 

@@ -3,13 +3,15 @@
 The conversion knows its network, so it measures what the gate grades without reading the
 file back: the gap and G1 angle along every seam (:mod:`seams`), and here the free edges of
 the sewn shell that are gaps (not on the network's open boundary, nor its mirror image with
-``--mirror``), the shape's ``BRepCheck_Analyzer`` findings, faces lost in sewing and the
-network's points. :func:`conversion_figures` gives the report's figures,
-:func:`gate_figures` them under the gate's names, :func:`self_failures` the failing ones.
+``--mirror``) and the shape's ``BRepCheck_Analyzer`` findings, faces lost in sewing, the
+network's points and splines and the lines' envelope. :func:`conversion_figures` gives the
+report's figures, :func:`gate_figures` them under the gate's names, :func:`self_failures`
+the failing ones.
 """
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -24,6 +26,7 @@ from hullcad.check.gates import GATES, gate_failures
 from hullcad.check.intent import missing_faces
 from hullcad.check.network_fit import network_distances
 from hullcad.check.seams import seams
+from hullcad.check.shape import net_figures
 from hullcad.exchange import Closed, SewResult, check_valid
 from hullcad.exchange.intent import Intent
 from hullcad.exchange.shell import as_topods, free_edges
@@ -122,6 +125,7 @@ def conversion_figures(
         "valid": check_valid(sewn.shape),
         **shell_figures(sewn.shape, found, sides, mirror, tol.mm_per_unit),
         **_missing(patches, sewn, mirror),
+        **_shape_figures(network, patches),
         "max_gap_mm": tol.to_mm(joints.max_gap),
         "g1_smooth_max_deg": round(joints.g1_smooth_max, 3),
         "g1_smooth_p95_deg": round(joints.g1_smooth_p95, 3),
@@ -145,6 +149,15 @@ def conversion_figures(
             for p in patches
         ],
     }
+
+
+def _shape_figures(network: Network, patches: list[Patch]) -> dict[str, float]:
+    """How far the patches (the network's half, mirrored or not) stray from the designer's
+    curves between their points, and from the lines' envelope (mm): the check's figures
+    with a network."""
+    mm = network.tolerances.mm_per_unit
+    nets = [replace(p.net, poles=p.net.poles * mm) for p in patches]
+    return net_figures(nets, network).measures()
 
 
 def _missing(patches: list[Patch], sewn: SewResult, mirror: bool) -> dict[str, Any]:

@@ -39,6 +39,7 @@ from hullcad.check.edges import (
 from hullcad.check.flaws import brepcheck_errors, face_flaws, network_distances
 from hullcad.check.gates import GATES, CheckReport, Gate, gate_failures
 from hullcad.check.intent import SharpEdges, missing_faces
+from hullcad.check.shape import shape_figures
 from hullcad.exchange import faces_of, read_shape, sew
 from hullcad.exchange.design import Design, read_design
 from hullcad.exchange.read import BREP_SUFFIXES
@@ -154,7 +155,12 @@ def inspect_shape(
         "network_rms_mm": float(np.sqrt(np.mean(distances**2))) if distances is not None else None,
         "missing_face_names": tuple(lacking),
         "sharp_edges_from": "network" if net is not None else "file" if designed else "angle",
+        "curve_max_mm": None,
+        "envelope_mm": None,
     }
+    if net_model is not None:
+        both = net is not None and net.half.max(initial=0) > 0
+        measures.update(shape_figures(faces, net_model, both_halves=both).measures())
     return Inspection(path, sewn.shape, measures, tuple(findings))
 
 

@@ -24,6 +24,7 @@ from hullcad.commands.common import (
     table,
 )
 from hullcad.formats import require_shape
+from hullcad.network import Network
 from hullcad.outputs import Output, output, plan
 
 
@@ -42,6 +43,22 @@ def check_cmd(
     ] = "strict",
     json_out: JsonOpt = False,
     plot_path: PlotOpt = None,
+    lines_path: Annotated[
+        Path | None,
+        typer.Option(
+            "--lines",
+            help="picture (PNG, PDF, SVG): body plan, profile, half-breadth plan of the shell",
+            readable=False,
+        ),
+    ] = None,
+    curvature_path: Annotated[
+        Path | None,
+        typer.Option(
+            "--curvature",
+            help="picture (PNG, PDF, SVG): curvature combs on stations and waterlines",
+            readable=False,
+        ),
+    ] = None,
 ) -> None:
     """Read a hull file back, sew it without healing and check gaps, G1 and topology.
 
@@ -53,18 +70,53 @@ def check_cmd(
     from hullcad.check.shell import inspect_file
 
     require_shape(file)
-    outputs = plan([figure("--plot", plot_path)], [file, network])
+    outputs = plan(
+        [
+            figure("--plot", plot_path),
+            figure("--lines", lines_path),
+            figure("--curvature", curvature_path),
+        ],
+        [file, network],
+    )
     inspection = inspect_file(file, load(network) if network is not None else None)
     report = inspection.report(gate)  # type: ignore[arg-type]
     with outputs.staged() as tmp:
         if plot_path is not None:
             plot_inspection(inspection, report, tmp[plot_path])
+        if lines_path is not None or curvature_path is not None:
+            _plot_lines(
+                inspection,
+                load(network) if network is not None else None,
+                tmp[lines_path] if lines_path is not None else None,
+                tmp[curvature_path] if curvature_path is not None else None,
+                file.name,
+            )
     if json_out:
         print_json(report.as_dict())
     else:
         print_report(report, console, title=f"{file}")
     if not report.passed:
         raise typer.Exit(4)
+
+
+def _plot_lines(
+    inspection: Any,
+    network: Network | None,
+    lines: Path | None,
+    curvature: Path | None,
+    name: str,
+) -> None:
+    """The lines plan and curvature combs of a checked shell (in mm)."""
+    from hullcad.check.lines import plot_curvature, plot_lines
+    from hullcad.check.shape import bspline_nets
+    from hullcad.exchange import faces_of as shape_faces
+
+    nets = bspline_nets(shape_faces(inspection.shell))
+    mm = network.tolerances.mm_per_unit if network is not None else 1.0
+    if lines is not None:
+        plot_lines(nets, lines, network, mm, title=f"{name}: lines plan (mm)")
+    if curvature is not None:
+        plot_curvature(nets, curvature, network, mm)
 
 
 @app.command("hexmesh")

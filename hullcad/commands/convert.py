@@ -82,6 +82,17 @@ def convert_cmd(
         ),
     ] = False,
     find_intersections: FindOpt = False,
+    fit_tol_mm: Annotated[
+        float, typer.Option(help="every network point and curve sample within this (mm)")
+    ] = 0.5,
+    max_poles: Annotated[int, typer.Option(help="poles one patch may have at most")] = 4000,
+    fit_limits: Annotated[
+        bool,
+        typer.Option(
+            help="exact: a region whose patch misses --fit-tol-mm within --max-poles (or "
+            "folds) is not one patch; the layout is solved again without it"
+        ),
+    ] = True,
 ) -> None:
     """Network to four-sided B-spline patches, sewn into a shell, written as IGES/STEP."""
     from hullcad.convert import write
@@ -94,6 +105,9 @@ def convert_cmd(
         triangles=triangles,
         mirror=mirror,
         close=close,
+        fit_tol_mm=fit_tol_mm,
+        max_poles=max_poles,
+        fit_limits=fit_limits,
     )
     with outputs.staged() as tmp:
         write(

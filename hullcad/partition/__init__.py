@@ -7,7 +7,7 @@ exporters), :func:`recursive` (thesis 3.3.1), :func:`genetic` (thesis 3.3.2, 4.2
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any, Literal, get_args
 
@@ -32,6 +32,7 @@ class Options:
     seed: int | None = None
     time_limit: float = 30.0
     triangles: TriangleMode = "split"
+    forbid: Sequence[frozenset[int]] = ()
 
 
 #: the methods, by name: each a function of the faces and the options (GA and joint seeded
@@ -43,15 +44,16 @@ REGISTRY: dict[str, Callable[[Faces, Options], Partition]] = {
     ),
     "ga": lambda f, o: genetic(f, seed=o.seed or 0, triangles=o.triangles),
     "joint": lambda f, o: joint(f, max_combs=o.max_combs, seed=o.seed or 0, triangles=o.triangles),
-    "exact": lambda f, o: exact(f, time_limit=o.time_limit, triangles=o.triangles),
+    "exact": lambda f, o: exact(f, time_limit=o.time_limit, triangles=o.triangles, forbid=o.forbid),
 }
 METHODS: tuple[str, ...] = get_args(Method)
 
 
 def partition(faces: Faces, method: Method = "exact", **options: Any) -> Partition:
-    """Run one method (:data:`REGISTRY`) with its :class:`Options`. A network that encloses
-    no face is refused (:class:`NetworkError`): there is nothing to partition; an unknown
-    method or triangle mode is a ValueError naming the ones there are."""
+    """Run one method (:data:`REGISTRY`) with its :class:`Options`. ``forbid`` (exact only):
+    face sets no region may hold all of. A network that encloses no face is refused
+    (:class:`NetworkError`): there is nothing to partition; an unknown method or triangle
+    mode is a ValueError naming the ones there are."""
     if method not in REGISTRY:
         raise ValueError(f"unknown method {method!r}; one of {', '.join(METHODS)}")
     chosen = Options(**options)

@@ -16,17 +16,25 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.polynomial.legendre import leggauss
+from numpy.linalg import LinAlgError
 from scipy.linalg import cho_solve_banded, cholesky_banded
-from scipy.sparse import block_diag, bmat, csr_matrix, diags, identity, kron
+from scipy.sparse import block_diag, bmat, csr_matrix, diags, identity
 from scipy.sparse.linalg import splu
 
 from hullcad.errors import HullcadError
-from hullcad.surface.bspline import SurfaceNet, basis_ders
+from hullcad.surface.bspline import SurfaceNet
+from hullcad.surface.fairness import curvature_variation, typical
 from hullcad.tolerance import PATCH_POLES, SOLVE_MB
 
 #: weight of the fairness energy against matching the points, relative (by trace)
-FAIRNESS = 1e-4
+FAIRNESS = 0.1
+#: rounds of holding poles at their floor
+FLOOR_ROUNDS = 8
+#: where a fit's matrix is singular, the weight (relative) holding poles where they are
+RIDGE = 1e-9
+#: in a tangent-distance fit, the weight of the distance along the surface against along
+#: its normal (a little, so that the problem stays definite where the points are sparse)
+TANGENTIAL = 1e-6
 #: how strongly the rows next to conditioned sides stay where they are, against their
 #: target derivatives (relative), so that rows no condition reaches stay put
 RING_HOLD = 1e-6
@@ -72,52 +80,6 @@ class Planes:
         return len(self.u)
 
 
-def lengths(net: SurfaceNet) -> tuple[float, float]:
-    """Mean length of the patch's u and v iso-curves (model units), from its four sides."""
-    s = np.linspace(0.0, 1.0, 33)
-    u0, u1, v0, v1 = net.bounds
-    us, vs = u0 + s * (u1 - u0), v0 + s * (v1 - v0)
-
-    def length(u: np.ndarray, v: np.ndarray) -> float:
-        return float(np.linalg.norm(np.diff(net.evaluate(u, v), axis=0), axis=1).sum())
-
-    lu = 0.5 * (length(us, np.full_like(us, v0)) + length(us, np.full_like(us, v1)))
-    lv = 0.5 * (length(np.full_like(vs, u0), vs) + length(np.full_like(vs, u1), vs))
-    return max(lu, 1e-12), max(lv, 1e-12)
-
-
-def gram(knots: np.ndarray, degree: int, d: int) -> csr_matrix:
-    """G[i, k] = integral of N_i^(d) N_k^(d) over the domain (exact Gauss quadrature)."""
-    x, w = leggauss(degree + 1)
-    spans = np.unique(knots)
-    a, b = spans[:-1], spans[1:]
-    pts = ((a[:, None] + b[:, None]) / 2 + (b - a)[:, None] / 2 * x[None, :]).ravel()
-    wts = ((b - a)[:, None] / 2 * w[None, :]).ravel()
-    span, ders = basis_ders(knots, degree, pts, d)
-    n = len(knots) - degree - 1
-    rows = np.repeat(np.arange(len(pts)), degree + 1)
-    cols = ((span - degree)[:, None] + np.arange(degree + 1)[None, :]).ravel()
-    design = csr_matrix((ders[:, d, :].ravel(), (rows, cols)), shape=(len(pts), n))
-    return csr_matrix(design.T @ diags(wts) @ design)
-
-
-def thin_plate(net: SurfaceNet) -> csr_matrix:
-    """K with poles . K poles the thin-plate energy of the surface, its parameters scaled to
-    lengths along the sides (so a long, narrow patch bends as easily both ways): Kronecker
-    products of the one-dimensional Gram matrices of the basis and its derivatives."""
-    lu, lv = lengths(net)
-    u0, u1, v0, v1 = net.bounds
-    su, sv = lu / (u1 - u0), lv / (v1 - v0)
-    gu = [gram(net.uknots, net.udegree, d) for d in range(3)]
-    gv = [gram(net.vknots, net.vdegree, d) for d in range(3)]
-    energy = (
-        kron(gu[2], gv[0]) / su**4
-        + 2.0 * kron(gu[1], gv[1]) / (su * sv) ** 2
-        + kron(gu[0], gv[2]) / sv**4
-    )
-    return csr_matrix(energy * (su * sv))
-
-
 def fit_interior(
     net: SurfaceNet,
     points: np.ndarray,
@@ -125,8 +87,17 @@ def fit_interior(
     v: np.ndarray,
     planes: Planes | None = None,
     fairness: float = FAIRNESS,
+    normals: np.ndarray | None = None,
+    weights: np.ndarray | None = None,
+    floor: tuple[float | None, float | None, float | None] = (None, None, None),
 ) -> SurfaceNet:
-    """Interior poles near ``points`` at (u, v), fair, and meeting ``planes`` exactly."""
+    """Interior poles near ``points`` at (u, v), fair, and meeting ``planes`` exactly.
+    With ``normals`` (the surface's at each point's foot) the distance is measured mostly
+    along them (tangent distance: a point may slide along the surface, which the next
+    projection will find), so the fit does not hold on to poor parameters. No pole goes
+    below ``floor`` (per coordinate; None: no floor), so neither does the surface (it lies
+    in its poles' convex hull): a flat of bottom does not ring below the base line, a half
+    hull does not cross its centre plane."""
     nu, nv, _ = net.poles.shape
     if nu < 3 or nv < 3:
         return net
@@ -138,7 +109,12 @@ def fit_interior(
         )
     sides = set() if planes is None or not len(planes) else {int(b) for b in planes.side}
     if sides:
-        net = net.with_poles(_fit_rows(net, planes, _ring(nu, nv, sides)))
+        rows = _fit_rows(net, planes, _ring(nu, nv, sides))
+        ring = _ring(nu, nv, sides).reshape(nu, nv)
+        for c, low in enumerate(floor):  # the rows the tangent planes set keep the floor too
+            if low is not None:
+                rows[..., c][ring] = np.maximum(rows[..., c][ring], low)
+        net = net.with_poles(rows)
     # the interior poles not held by the rows next to conditioned sides: a rectangle
     i0, i1 = (2 if 3 in sides else 1), (nu - 2 if 1 in sides else nu - 1)
     j0, j1 = (2 if 0 in sides else 1), (nv - 2 if 2 in sides else nv - 1)
@@ -149,20 +125,110 @@ def fit_interior(
     inner = inner.ravel()
     flat = net.poles.reshape(-1, 3)
     fixed = flat[~inner]
-    energy = thin_plate(net)
+    energy = curvature_variation(net)
     k = csr_matrix(energy[inner][:, inner])
     rhs = -(energy[inner][:, ~inner] @ fixed)
     if len(points):
         b = net.basis(u, v)
+        if weights is not None:
+            b = csr_matrix(diags(np.sqrt(weights)) @ b)
+            points = points * np.sqrt(weights)[:, None]
         bi, bf = b[:, inner], b[:, ~inner]
         kb = csr_matrix(bi.T @ bi)
-        weight = fairness * kb.diagonal().sum() / max(k.diagonal().sum(), 1e-300)
+        weight = fairness * typical(kb) / max(typical(k), 1e-300)
+        if normals is not None:
+            try:
+                solved = _tangent_solve(
+                    bi, points - bf @ fixed, normals, weight * k, weight * rhs, (i1 - i0, j1 - j0)
+                )
+            except LinAlgError:
+                solved = None  # too few points to hold the poles along the surface
+            if solved is not None:
+                k, rhs = kb + weight * k, bi.T @ (points - bf @ fixed) + weight * rhs
+                solved = _floored(solved, k, np.asarray(rhs), (i1 - i0, j1 - j0), floor)
+                out = flat.copy()
+                out[inner] = solved
+                return net.with_poles(out.reshape(nu, nv, 3))
         k = kb + weight * k
         rhs = bi.T @ (points - bf @ fixed) + weight * rhs
-    solved = BandedCholesky(csr_matrix(k), (i1 - i0, j1 - j0)).solve(np.asarray(rhs))
+    try:
+        solved = BandedCholesky(csr_matrix(k), (i1 - i0, j1 - j0)).solve(np.asarray(rhs))
+    except LinAlgError:  # poles nothing holds (no points near, fairness blind to them): stay
+        ridge = RIDGE * float(np.abs(k.diagonal()).mean())
+        current = flat[inner]
+        held = csr_matrix(k + ridge * identity(k.shape[0]))
+        solved = BandedCholesky(held, (i1 - i0, j1 - j0)).solve(np.asarray(rhs) + ridge * current)
+    solved = _floored(solved, csr_matrix(k), np.asarray(rhs), (i1 - i0, j1 - j0), floor)
     out = flat.copy()
     out[inner] = solved
     return net.with_poles(out.reshape(nu, nv, 3))
+
+
+def _floored(
+    solved: np.ndarray,
+    k: csr_matrix,
+    rhs: np.ndarray,
+    grid: tuple[int, int],
+    floor: tuple[float | None, float | None, float | None],
+) -> np.ndarray:
+    """The poles with each coordinate kept at or above its floor: the poles below it held
+    there and the rest of that coordinate solved again (point distance), until none is
+    below (an active set that only grows)."""
+    out = solved.copy()
+    for c, low in enumerate(floor):
+        if low is None:
+            continue
+        held = np.zeros(len(out), dtype=bool)
+        for _ in range(FLOOR_ROUNDS):
+            below = out[:, c] < low
+            if not below.any():
+                break
+            held |= below
+            out[held, c] = low
+            free = ~held
+            if not free.any():
+                break
+            sub = csr_matrix(k[free][:, free])
+            b = rhs[free, c] - k[free][:, held] @ out[held, c]
+            try:
+                out[free, c] = BandedCholesky(sub, grid, keep=free).solve(b)
+            except LinAlgError:
+                break
+    return out
+
+
+def _tangent_solve(
+    b: csr_matrix,
+    target: np.ndarray,
+    normals: np.ndarray,
+    fair: csr_matrix,
+    fair_rhs: np.ndarray,
+    grid: tuple[int, int],
+) -> np.ndarray:
+    """Poles (n, 3) minimising sum |M_k^(1/2) (B_k P - target_k)|^2 + P' fair P - 2 P' fair_rhs
+    with M_k = n n' + TANGENTIAL (I - n n'): mostly the distance along each normal. The
+    3n unknowns are interleaved (a pole's x, y, z together) so the system keeps the band of
+    the grid of poles (banded Cholesky)."""
+    n = b.shape[1]
+    m = (1.0 - TANGENTIAL) * normals[:, :, None] * normals[:, None, :]
+    m += TANGENTIAL * np.eye(3)[None, :, :]
+    blocks = [[csr_matrix(b.T @ diags(m[:, a, c]) @ b) for c in range(3)] for a in range(3)]
+    for a in range(3):
+        blocks[a][a] = blocks[a][a] + fair
+    rhs = np.stack(
+        [
+            b.T @ np.einsum("kc,kc->k", m[:, a, :], target) + np.asarray(fair_rhs)[:, a]
+            for a in range(3)
+        ],
+        axis=1,
+    )
+    big = bmat(blocks).tocsr()
+    # unknown (coordinate a, pole i) sits at 3 * i + a
+    perm = np.arange(3 * n).reshape(3, n).T.ravel()
+    inter = csr_matrix(big[perm][:, perm])
+    ni, nj = grid
+    solved = BandedCholesky(inter, (ni, nj), block=3).solve(rhs.ravel())
+    return solved.reshape(n, 3)
 
 
 def _ring(nu: int, nv: int, sides: set[int]) -> np.ndarray:
@@ -221,15 +287,26 @@ def _fit_rows(net: SurfaceNet, planes: Planes, ring: np.ndarray) -> np.ndarray:
 
 
 class BandedCholesky:
-    """Cholesky factor of a symmetric positive definite matrix on a grid of unknowns, in
-    band form, the grid numbered along its shorter side first (the narrowest band): for
-    these tensor-product systems far faster than a general sparse LU."""
+    """Cholesky factor of a symmetric positive definite matrix on a grid of unknowns (``block``
+    of them per grid point, together), in band form, the grid numbered along its shorter
+    side first (the narrowest band): for these tensor-product systems far faster than a
+    general sparse LU."""
 
-    def __init__(self, k: csr_matrix, grid: tuple[int, int]) -> None:
+    def __init__(
+        self,
+        k: csr_matrix,
+        grid: tuple[int, int],
+        block: int = 1,
+        keep: np.ndarray | None = None,
+    ) -> None:
         ni, nj = grid
         natural = np.arange(ni * nj)
-        transposed = natural.reshape(ni, nj).T.ravel()  # position -> unknown
-        order = transposed if ni < nj else natural
+        transposed = natural.reshape(ni, nj).T.ravel()  # position -> grid point
+        points = transposed if ni < nj else natural
+        order = (points[:, None] * block + np.arange(block)[None, :]).ravel()
+        if keep is not None:  # ``k`` is the submatrix of the unknowns kept, in their order
+            index = np.cumsum(keep) - 1
+            order = index[order[keep[order]]]
         self.order = order
         where = np.empty_like(order)
         where[order] = np.arange(len(order))
