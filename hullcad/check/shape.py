@@ -22,11 +22,9 @@ from OCP.TopoDS import TopoDS_Face
 from hullcad.check.truth import NetsSurface
 from hullcad.network import Network
 from hullcad.surface.bspline import SurfaceNet, to_net
-from hullcad.surface.curves import SideCurves
+from hullcad.surface.curves import CURVE_SAMPLES, SideCurves
 from hullcad.tolerance import FIT_AIM, FIT_MM
 
-#: samples of every curve's spline between two of its points
-CURVE_SAMPLES = 8
 #: curve samples farther than this (mm, what a fit aims at) are looked for again globally
 RECHECK_MM = FIT_AIM * FIT_MM
 #: surface samples per knot span (each way) when the shell is swept for its envelope
@@ -53,14 +51,7 @@ class ShapeFigures:
 def curve_samples(network: Network) -> np.ndarray:
     """Points (model units) of every polycurve's designer's spline, CURVE_SAMPLES between
     each two of its points and the points themselves."""
-    sides = SideCurves(network, lean=0.0)
-    f = np.arange(CURVE_SAMPLES) / CURVE_SAMPLES
-    out = []
-    for k, _ in enumerate(network.polycurves):
-        t = sides.designed(k).params
-        between = np.append((t[:-1, None] + f[None, :] * np.diff(t)[:, None]).ravel(), t[-1])
-        out.append(sides.numpy_spline(k, designed=True)(between))
-    return np.concatenate(out)
+    return SideCurves(network, lean=0.0).designed_samples(CURVE_SAMPLES)
 
 
 def bspline_nets(faces: Sequence[TopoDS_Face]) -> list[SurfaceNet]:

@@ -16,7 +16,7 @@ import numpy as np
 from hullcad.surface.bspline import SurfaceNet, span_samples
 from hullcad.surface.conditions import Condition, field_angles, plane_conditions
 from hullcad.surface.continuity import ACROSS
-from hullcad.surface.envelope import Floor
+from hullcad.surface.envelope import FREE, Bounds
 from hullcad.surface.fit import fit_interior
 from hullcad.surface.project import project
 from hullcad.surface.rounds import (
@@ -55,7 +55,7 @@ def corrected(
     first: Fitted,
     conditions: list[Condition],
     weights: np.ndarray | None = None,
-    floor: Floor = (None, None, None),
+    bounds: Bounds = FREE,
 ) -> Fitted:
     """Fit and correct parameters until the RMS distance settles: point-distance steps
     (robust from a rough start) until they stop gaining, then tangent-distance steps
@@ -64,7 +64,7 @@ def corrected(
     for _ in range(CORRECTIONS):
         planes = plane_conditions(fitted.net, first.net, conditions) if conditions else None
         normals = fitted.net.normals(fitted.u, fitted.v) if tangent and len(points) else None
-        trial = _step(fitted, points, planes, normals, weights, floor)
+        trial = _step(fitted, points, planes, normals, weights, bounds)
         before, now = _rms(fitted), _rms(trial)
         if tangent and now > before:
             return fitted  # the tangent step overshoots: the point-distance fit is settled
@@ -86,7 +86,7 @@ def _step(
     planes: object,
     normals: np.ndarray | None,
     weights: np.ndarray | None,
-    floor: Floor = (None, None, None),
+    bounds: Bounds = FREE,
 ) -> Fitted:
     """One fit (tangent distance with ``normals``, else point distance) and the points'
     projections onto it from their last parameters."""
@@ -98,7 +98,7 @@ def _step(
         planes,
         normals=normals,
         weights=weights,
-        floor=floor,
+        bounds=bounds,
     )
     proj = project(net, points, start=(fitted.u, fitted.v))
     return Fitted(net, proj.u, proj.v, proj.distance)
@@ -112,7 +112,7 @@ def adapt(
     count: int | None = None,
     budget: int = MAX_POLES,
     checked: int | None = None,
-    floor: Floor = (None, None, None),
+    bounds: Bounds = FREE,
 ) -> Fitted:
     """Corrected fits, knots added where points are missed, within ``budget`` poles. The first
     ``count`` points are the network's own, weighing 1; up to ``checked`` (all by default)
@@ -134,13 +134,13 @@ def adapt(
     fitted = replace(fitted, stopped="")
     for round_ in range(KNOT_ROUNDS):
         try:
-            fitted = corrected(fitted, points, first, conditions, weights, floor)
+            fitted = corrected(fitted, points, first, conditions, weights, bounds)
             bad = held & (fitted.distance > tolerance)
             along = _off_field(fitted.net, first.net, conditions) if round_ < FIELD_ROUNDS else []
             if not bad.any() and not along:
                 break
             refined = (
-                _refined(fitted, points, bad, tolerance, conditions, first, weights, budget, floor)
+                _refined(fitted, points, bad, tolerance, conditions, first, weights, budget, bounds)
                 if bad.any()
                 else fitted
             )
@@ -193,7 +193,7 @@ def _refined(
     first: Fitted,
     weights: np.ndarray,
     budget: int,
-    floor: Floor = (None, None, None),
+    bounds: Bounds = FREE,
 ) -> Fitted | None:
     """The surface with knots added in the spans of the points missed: in u, v or both,
     by the most gain per pole in a trial fit; None when no split fits the pole budget."""
@@ -209,7 +209,7 @@ def _refined(
         trial = _insert(_insert(fitted, "u", add_u), "v", add_v)
         planes = plane_conditions(trial.net, first.net, conditions) if conditions else None
         net = fit_interior(
-            trial.net, points, trial.u, trial.v, planes, weights=weights, floor=floor
+            trial.net, points, trial.u, trial.v, planes, weights=weights, bounds=bounds
         )
         at = np.linalg.norm(net.evaluate(trial.u, trial.v) - points, axis=1)
         gain = (before - _excess(Fitted(net, trial.u, trial.v, at), tolerance)) / added

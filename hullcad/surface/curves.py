@@ -20,12 +20,14 @@ from scipy.interpolate import BSpline, make_interp_spline
 from hullcad.network.model import Network
 from hullcad.surface.interp import interpolate_run
 from hullcad.surface.lean import lean_curve
-from hullcad.tolerance import LEAN_MM
+from hullcad.tolerance import ENVELOPE_MM, LEAN_MM
 
 #: knots of different curves closer than this (on [0, 1]) are one knot in make_compatible
 KNOT_MERGE = 1e-10
 #: a run is a graph over an axis when every chord is within acos(GRAPH_COS) of it
 GRAPH_COS = 0.7
+#: samples of a designer's spline between two of its points (its shape, its envelope)
+CURVE_SAMPLES = 8
 
 
 @dataclass(frozen=True, eq=False)
@@ -178,6 +180,7 @@ class SideCurves:
         self._splines: dict[int, CurveSpline] = {}
         self._sides: dict[tuple[int, int, int], Geom_BSplineCurve] = {}
         self._numpy: dict[tuple[int, bool], BSpline] = {}
+        self._box: tuple[np.ndarray, np.ndarray] | None = None
 
     def designed(self, curve: int) -> CurveSpline:
         """The (cached) interpolant of polycurve ``curve``: the designer's curve."""
@@ -206,12 +209,42 @@ class SideCurves:
                 )
                 poles, knots, mults, degree = to_numpy(cs.spline)
                 flat, lean = lean_curve(
-                    np.repeat(knots, mults), poles, cs.params[nodes], pc.points[nodes], self.lean
+                    np.repeat(knots, mults),
+                    poles,
+                    cs.params[nodes],
+                    pc.points[nodes],
+                    self.lean,
+                    self.lines_box(),
                 )
                 distinct, counts = np.unique(flat, return_counts=True)
                 cs = CurveSpline(from_numpy(lean, distinct, counts, degree), cs.params)
             self._splines[curve] = cs
         return cs
+
+    def designed_samples(self, between: int = CURVE_SAMPLES) -> np.ndarray:
+        """Points (model units) of every designer's spline: its points and ``between`` - 1
+        samples between each two."""
+        f = np.arange(between) / between
+        out = []
+        for k, _ in enumerate(self.network.polycurves):
+            t = self.designed(k).params
+            fine = np.append((t[:-1, None] + f[None, :] * np.diff(t)[:, None]).ravel(), t[-1])
+            out.append(self.numpy_spline(k, designed=True)(fine))
+        return np.concatenate(out)
+
+    def lines_box(self) -> tuple[np.ndarray, np.ndarray]:
+        """Where a lean curve may go (model units, per coordinate low and high): not below
+        the lowest designer's curve, beyond the largest half-breadth or (a half hull's)
+        across the centre plane by more than half ENVELOPE_MM, so that a lean keel does not
+        dip below the base line its designer's curve lies on."""
+        if self._box is None:
+            p = self.designed_samples()
+            slack = 0.5 * self.network.tolerances.from_mm(ENVELOPE_MM)
+            half = float(p[:, 1].min()) >= -slack
+            low = np.array([-np.inf, -slack if half else -np.inf, p[:, 2].min() - slack])
+            high = np.array([np.inf, p[:, 1].max() + slack, np.inf])
+            self._box = (low, high)
+        return self._box
 
     def numpy_spline(self, curve: int, designed: bool = False) -> BSpline:
         """The (cached) lean spline of polycurve ``curve`` (or the designer's) for

@@ -1,24 +1,22 @@
 """The lines' envelope: the box their curves span, which a hull's patches keep to.
 
 Below the lowest curve, beyond the largest half-breadth, across the centre plane of a half
-hull: a patch that goes there is not the designer's hull. The fit keeps every pole at or
-above the lowest curve and, for a half hull, off the far side of the centre plane, so the
-patch (in its poles' convex hull) does too.
+hull: a patch that goes there is not the designer's hull. The fit keeps every interior pole
+at or above the lowest curve, within the largest half-breadth and, for a half hull, off the
+far side of the centre plane, so the patch (in its poles' convex hull) does too.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-
 from hullcad.surface.bspline import SurfaceNet
 from hullcad.surface.curves import SideCurves
 
-#: samples of the curves' splines per point, finding the lines' envelope
-ENVELOPE_SAMPLES = 8
-
-Floor = tuple[float | None, float | None, float | None]
+#: per coordinate (x, y, z), the lowest and the highest a pole may be (None: free)
+Bounds = tuple[tuple[float | None, float | None], ...]
+#: no bounds on any coordinate
+FREE: Bounds = ((None, None), (None, None), (None, None))
 
 
 @dataclass(frozen=True)
@@ -32,10 +30,10 @@ class Envelope:
     slack: float
 
     @property
-    def floor(self) -> Floor:
-        """The lowest each coordinate of a pole may be (x free; y 0 for a half hull; z the
-        lowest curve)."""
-        return (None, 0.0 if self.half else None, self.lowest)
+    def bounds(self) -> Bounds:
+        """Where a pole may be: x free; y within the largest half-breadth (and at or above 0
+        for a half hull); z at or above the lowest curve."""
+        return ((None, None), (0.0 if self.half else None, self.widest), (self.lowest, None))
 
     def left_by(self, net: SurfaceNet) -> float:
         """How far a patch leaves the box (0 inside)."""
@@ -48,11 +46,6 @@ class Envelope:
 
 def envelope(sides: SideCurves, slack: float) -> Envelope:
     """The box of the network's curves (their designer's splines, sampled densely)."""
-    pts = []
-    for k, _ in enumerate(sides.network.polycurves):
-        t = sides.designed(k).params
-        fine = np.linspace(t[0], t[-1], ENVELOPE_SAMPLES * len(t))
-        pts.append(sides.numpy_spline(k, designed=True)(fine))
-    p = np.concatenate(pts)
+    p = sides.designed_samples()
     half = bool(p[:, 1].min() >= -slack)
     return Envelope(float(p[:, 2].min()), float(p[:, 1].max()), half, slack)

@@ -115,7 +115,7 @@ def fitted_layout(
             )
         sides = layout_sides(layout, faces)
         box = envelope(sides, faces.graph.network.tolerances.from_mm(ENVELOPE_MM))
-        fits = first_fits(layout, faces, tolerance, sides, budget, box.floor)
+        fits = first_fits(layout, faces, tolerance, sides, budget, box.bounds)
         found = verdicts(fits, tolerance, budget, box)
         solving, fitting = solving + t1 - t0, fitting + time.perf_counter() - t1
         bad = [v.region for v in found if not v.ok and len(v.region) > 1]

@@ -23,13 +23,14 @@ from scipy.sparse.linalg import splu
 
 from hullcad.errors import HullcadError
 from hullcad.surface.bspline import SurfaceNet
+from hullcad.surface.envelope import FREE, Bounds
 from hullcad.surface.fairness import curvature_variation, typical
 from hullcad.tolerance import PATCH_POLES, SOLVE_MB
 
 #: weight of the fairness energy against matching the points, relative (by trace)
 FAIRNESS = 0.1
-#: rounds of holding poles at their floor
-FLOOR_ROUNDS = 8
+#: rounds of holding poles at their bounds
+BOUND_ROUNDS = 8
 #: where a fit's matrix is singular, the weight (relative) holding poles where they are
 RIDGE = 1e-9
 #: in a tangent-distance fit, the weight of the distance along the surface against along
@@ -89,15 +90,15 @@ def fit_interior(
     fairness: float = FAIRNESS,
     normals: np.ndarray | None = None,
     weights: np.ndarray | None = None,
-    floor: tuple[float | None, float | None, float | None] = (None, None, None),
+    bounds: Bounds = FREE,
 ) -> SurfaceNet:
     """Interior poles near ``points`` at (u, v), fair, and meeting ``planes`` exactly.
     With ``normals`` (the surface's at each point's foot) the distance is measured mostly
     along them (tangent distance: a point may slide along the surface, which the next
-    projection will find), so the fit does not hold on to poor parameters. No pole goes
-    below ``floor`` (per coordinate; None: no floor), so neither does the surface (it lies
-    in its poles' convex hull): a flat of bottom does not ring below the base line, a half
-    hull does not cross its centre plane."""
+    projection will find), so the fit does not hold on to poor parameters. No interior pole
+    leaves ``bounds`` (per coordinate, low and high; None: free), so neither does the
+    surface (it lies in its poles' convex hull): a flat of bottom does not ring below the
+    base line, a half hull does not cross its centre plane nor bulge beyond its beam."""
     nu, nv, _ = net.poles.shape
     if nu < 3 or nv < 3:
         return net
@@ -111,9 +112,9 @@ def fit_interior(
     if sides:
         rows = _fit_rows(net, planes, _ring(nu, nv, sides))
         ring = _ring(nu, nv, sides).reshape(nu, nv)
-        for c, low in enumerate(floor):  # the rows the tangent planes set keep the floor too
-            if low is not None:
-                rows[..., c][ring] = np.maximum(rows[..., c][ring], low)
+        for c, (low, high) in enumerate(bounds):  # the rows the tangent planes set, too
+            if low is not None or high is not None:
+                rows[..., c][ring] = np.clip(rows[..., c][ring], low, high)
         net = net.with_poles(rows)
     # the interior poles not held by the rows next to conditioned sides: a rectangle
     i0, i1 = (2 if 3 in sides else 1), (nu - 2 if 1 in sides else nu - 1)
@@ -145,7 +146,7 @@ def fit_interior(
                 solved = None  # too few points to hold the poles along the surface
             if solved is not None:
                 k, rhs = kb + weight * k, bi.T @ (points - bf @ fixed) + weight * rhs
-                solved = _floored(solved, k, np.asarray(rhs), (i1 - i0, j1 - j0), floor)
+                solved = _bounded(solved, k, np.asarray(rhs), (i1 - i0, j1 - j0), bounds)
                 out = flat.copy()
                 out[inner] = solved
                 return net.with_poles(out.reshape(nu, nv, 3))
@@ -158,33 +159,36 @@ def fit_interior(
         current = flat[inner]
         held = csr_matrix(k + ridge * identity(k.shape[0]))
         solved = BandedCholesky(held, (i1 - i0, j1 - j0)).solve(np.asarray(rhs) + ridge * current)
-    solved = _floored(solved, csr_matrix(k), np.asarray(rhs), (i1 - i0, j1 - j0), floor)
+    solved = _bounded(solved, csr_matrix(k), np.asarray(rhs), (i1 - i0, j1 - j0), bounds)
     out = flat.copy()
     out[inner] = solved
     return net.with_poles(out.reshape(nu, nv, 3))
 
 
-def _floored(
+def _bounded(
     solved: np.ndarray,
     k: csr_matrix,
     rhs: np.ndarray,
     grid: tuple[int, int],
-    floor: tuple[float | None, float | None, float | None],
+    bounds: Bounds,
 ) -> np.ndarray:
-    """The poles with each coordinate kept at or above its floor: the poles below it held
-    there and the rest of that coordinate solved again (point distance), until none is
-    below (an active set that only grows)."""
+    """The poles with each coordinate kept within its bounds: the poles outside held at the
+    bound they passed and the rest of that coordinate solved again (point distance), until
+    none is outside (an active set that only grows)."""
     out = solved.copy()
-    for c, low in enumerate(floor):
-        if low is None:
+    for c, (low, high) in enumerate(bounds):
+        if low is None and high is None:
             continue
         held = np.zeros(len(out), dtype=bool)
-        for _ in range(FLOOR_ROUNDS):
-            below = out[:, c] < low
-            if not below.any():
+        at = np.zeros(len(out))
+        for _ in range(BOUND_ROUNDS):
+            below = out[:, c] < low if low is not None else np.zeros(len(out), bool)
+            above = out[:, c] > high if high is not None else np.zeros(len(out), bool)
+            if not (below.any() or above.any()):
                 break
-            held |= below
-            out[held, c] = low
+            at[below], at[above] = low, high
+            held |= below | above
+            out[held, c] = at[held]
             free = ~held
             if not free.any():
                 break

@@ -7,7 +7,8 @@ dense samples of the interpolant with the run's nodes (crossings, ends) as exact
 constraints, so curves crossing at a node still meet there exactly; starting from as few
 knots as the constraints allow, the spans still farther than the tolerance are split (at
 the interpolant's knot nearest their middle) until every span is within it. A run that
-needs all its knots keeps the interpolant itself.
+needs all its knots keeps the interpolant itself. A lean run also stays inside a box (the
+lines' envelope): a span whose samples leave it is split as one beyond the tolerance is.
 """
 
 from __future__ import annotations
@@ -27,6 +28,11 @@ ROUNDS = 40
 HOLD = 1e4
 #: a held point counts as held within this share of the run's size (rounding)
 EXACT = 1e-12
+
+#: per coordinate, the lowest and highest a lean curve's samples may be
+Box = tuple[np.ndarray, np.ndarray]
+#: no bounds
+OPEN: Box = (np.full(3, -np.inf), np.full(3, np.inf))
 
 
 def _design(knots: np.ndarray, t: np.ndarray) -> csr_matrix:
@@ -69,10 +75,11 @@ def lean_run(
     fixed: np.ndarray,
     at: np.ndarray,
     tolerance: float,
+    box: Box = OPEN,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Flat knots and poles of a cubic run within ``tolerance`` of the one given (flat
     knots, poles), through the points ``at`` exactly at the parameters ``fixed`` (its ends
-    and nodes: the curve passes through them, to rounding)."""
+    and nodes: the curve passes through them, to rounding), its samples inside ``box``."""
     original = BSpline(knots, poles, 3)
     distinct = np.unique(knots)
     lo, hi = distinct[0], distinct[-1]
@@ -89,12 +96,14 @@ def lean_run(
         if fitted is None:
             off_spans = np.arange(len(np.unique(trial)) - 1)
         else:
-            err = np.linalg.norm(BSpline(trial, fitted, 3)(ts) - ps, axis=1)
-            if err.max() <= tolerance:
+            at_ts = BSpline(trial, fitted, 3)(ts)
+            off = np.linalg.norm(at_ts - ps, axis=1) > tolerance
+            off |= ((at_ts < box[0]) | (at_ts > box[1])).any(axis=1)
+            if not off.any():
                 return trial, fitted
             edges = np.unique(trial)
             span = np.clip(np.searchsorted(edges, ts, side="right") - 1, 0, len(edges) - 2)
-            off_spans = np.unique(span[err > tolerance])
+            off_spans = np.unique(span[off])
         edges = np.unique(trial)
         added = []
         for s in off_spans:
@@ -114,9 +123,11 @@ def lean_curve(
     fixed: Sequence[float],
     at: np.ndarray,
     tolerance: float,
+    box: Box = OPEN,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Flat knots and poles of a cubic curve (C0 breaks where knots are triple) made lean run
-    by run (:func:`lean_run`), through the points ``at`` at the parameters ``fixed``."""
+    by run (:func:`lean_run`), through the points ``at`` at the parameters ``fixed``, inside
+    ``box``."""
     distinct, mults = np.unique(knots, return_counts=True)
     breaks = [distinct[0], *distinct[1:-1][mults[1:-1] >= 3], distinct[-1]]
     fixed_arr = np.asarray(fixed, float)
@@ -130,7 +141,7 @@ def lean_curve(
         run_poles = poles[offset : offset + count]
         offset += count - 1
         mask = (fixed_arr > a) & (fixed_arr < b)
-        k, p = lean_run(run_knots, run_poles, fixed_arr[mask], at_arr[mask], tolerance)
+        k, p = lean_run(run_knots, run_poles, fixed_arr[mask], at_arr[mask], tolerance, box)
         if out_poles:
             out_knots.append(k[4:])
             out_poles.append(p[1:])

@@ -35,7 +35,7 @@ from hullcad.surface.continuity import (
 )
 from hullcad.surface.coons import coons
 from hullcad.surface.curves import SideCurves
-from hullcad.surface.envelope import Floor, envelope
+from hullcad.surface.envelope import FREE, Bounds, envelope
 from hullcad.surface.param import CURVE_SAMPLES, region_data
 from hullcad.surface.rounds import Fitted, start_fit
 from hullcad.surface.split import Quad, make_four, split_around_point
@@ -196,10 +196,10 @@ def first_fits(
     tolerance: float,
     sides: SideCurves,
     budget: int = MAX_POLES,
-    floor: Floor = (None, None, None),
+    bounds: Bounds = FREE,
 ) -> list[FirstFit]:
     """Every quad of every region fitted on its own, within ``budget`` poles each, no pole
-    below ``floor`` (:mod:`hullcad.surface.envelope`)."""
+    outside ``bounds`` (:mod:`hullcad.surface.envelope`)."""
     out = []
     names = region_names(faces, partition.regions)
     for k, region in enumerate(partition.regions):
@@ -214,7 +214,7 @@ def first_fits(
                 count=len(quad.interior),
                 budget=budget,
                 checked=quad.checked,
-                floor=floor,
+                bounds=bounds,
             )
             out.append(FirstFit(name, region, refs, quad, fitted))
     return out
@@ -232,8 +232,8 @@ def build_patches(
     here by default) refitted along their smooth seams."""
     sides = layout_sides(partition, faces) if sides is None else sides
     slack = faces.graph.network.tolerances.from_mm(ENVELOPE_MM)
-    floor = envelope(sides, slack).floor
-    fits = first_fits(partition, faces, tolerance, sides, floor=floor) if fits is None else fits
+    bounds = envelope(sides, slack).bounds
+    fits = first_fits(partition, faces, tolerance, sides, bounds=bounds) if fits is None else fits
     made = [(f.name, f.region, f.refs, f.quad) for f in fits]
     first = [f.fitted for f in fits]
     keys = [quad.keys for _, _, _, quad in made]
@@ -263,7 +263,7 @@ def build_patches(
                 count=len(quad.interior),
                 budget=MAX_POLES,
                 checked=quad.checked,
-                floor=floor,
+                bounds=bounds,
             )
             worst = max(
                 (
