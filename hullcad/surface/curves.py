@@ -182,6 +182,15 @@ class SideCurves:
         self._numpy: dict[tuple[int, bool], BSpline] = {}
         self._box: tuple[np.ndarray, np.ndarray] | None = None
 
+    def relaid(self, held: dict[int, set[int]]) -> SideCurves:
+        """The same network's side curves held at other points (another layout's corners),
+        sharing this one's designer's curves (the interpolants do not depend on them)."""
+        out = SideCurves(self.network, self.degree, self.lean, held)
+        out._designed = self._designed
+        out._numpy = {k: bs for k, bs in self._numpy.items() if k[1]}
+        out._box = self._box
+        return out
+
     def designed(self, curve: int) -> CurveSpline:
         """The (cached) interpolant of polycurve ``curve``: the designer's curve."""
         cs = self._designed.get(curve)

@@ -16,11 +16,12 @@ from dataclasses import dataclass
 
 from hullcad.errors import ConversionError
 from hullcad.network.faces import Faces
+from hullcad.network.graph import snapped
 from hullcad.partition import Method, Partition, TriangleMode, partition
 from hullcad.surface.adapt import FOLD_DEG, fold_deg
 from hullcad.surface.curves import SideCurves
 from hullcad.surface.envelope import Envelope, envelope
-from hullcad.surface.patch import FirstFit, first_fits, layout_sides
+from hullcad.surface.patch import FirstFit, FitCache, first_fits, layout_sides
 from hullcad.tolerance import ENVELOPE_MM, MAX_PATCHES
 
 #: layouts tried at most before the last one is kept with its failures reported
@@ -99,6 +100,8 @@ def fitted_layout(
     """The method's layout; with ``limits`` (exact only), solved again without the regions
     whose patches do not fit ``tolerance`` within ``budget`` poles, until all fit."""
     forbid: list[frozenset[int]] = []
+    base = SideCurves(snapped(faces.graph))  # the designer's curves, shared by every layout
+    cache: FitCache = {}
     rounds = 0
     solving = fitting = 0.0
     while True:
@@ -113,9 +116,9 @@ def fitted_layout(
                 f"{faces.graph.network.source}: the layout needs {layout.patches} patches, "
                 f"more than the {MAX_PATCHES} a conversion makes"
             )
-        sides = layout_sides(layout, faces)
+        sides = layout_sides(layout, faces, base)
         box = envelope(sides, faces.graph.network.tolerances.from_mm(ENVELOPE_MM))
-        fits = first_fits(layout, faces, tolerance, sides, budget, box.bounds)
+        fits = first_fits(layout, faces, tolerance, sides, budget, box.bounds, cache)
         found = verdicts(fits, tolerance, budget, box)
         solving, fitting = solving + t1 - t0, fitting + time.perf_counter() - t1
         bad = [v.region for v in found if not v.ok and len(v.region) > 1]

@@ -34,7 +34,7 @@ from hullcad.surface.continuity import (
     singular_ends,
 )
 from hullcad.surface.coons import coons
-from hullcad.surface.curves import SideCurves
+from hullcad.surface.curves import SideCurves, to_numpy
 from hullcad.surface.envelope import FREE, Bounds, envelope
 from hullcad.surface.param import CURVE_SAMPLES, region_data
 from hullcad.surface.rounds import Fitted, start_fit
@@ -168,15 +168,36 @@ def curve_sharpness(faces: Faces, sides: SideCurves) -> Callable[[Hashable], Cal
     return of
 
 
-def layout_sides(partition: Partition, faces: Faces) -> SideCurves:
+def layout_sides(partition: Partition, faces: Faces, base: SideCurves | None = None) -> SideCurves:
     """The network's side curves for a layout: lean, each through the corners of the
-    regions it bounds exactly (where other side curves meet it)."""
+    regions it bounds exactly (where other side curves meet it); the designer's curves
+    shared with ``base`` (the same network's) when given."""
     held: dict[int, set[int]] = {}
     for region in partition.regions:
         for chain in region.sides:
             curve, first, last = side_ref(faces.graph, chain)
             held.setdefault(curve, set()).update((first, last))
+    if base is not None:
+        return base.relaid(held)
     return SideCurves(snapped(faces.graph), held=held)
+
+
+#: first fits of regions met before: a region whose faces and side pieces are the same
+#: fits the same (keyed by :func:`_fit_key`)
+FitCache = dict[tuple, tuple[tuple[SideRef, ...], list[Quad], list[Fitted]]]
+
+
+def _fit_key(
+    sides: SideCurves, faces: Faces, region: Region, triangles: str
+) -> tuple[tuple[SideRef, ...], tuple]:
+    """A region's side refs, and a key of everything its first fits depend on: its faces,
+    the triangle mode, and its side pieces' exact poles and knots."""
+    refs = tuple(side_ref(faces.graph, chain) for chain in region.sides)
+    pieces = []
+    for ref in refs:
+        poles, knots, mults, _ = to_numpy(sides.side(*ref))
+        pieces.append((ref, poles.tobytes(), knots.tobytes(), mults.tobytes()))
+    return refs, (region.faces, triangles, tuple(pieces))
 
 
 @dataclass(frozen=True, eq=False)
@@ -197,25 +218,34 @@ def first_fits(
     sides: SideCurves,
     budget: int = MAX_POLES,
     bounds: Bounds = FREE,
+    cache: FitCache | None = None,
 ) -> list[FirstFit]:
     """Every quad of every region fitted on its own, within ``budget`` poles each, no pole
-    outside ``bounds`` (:mod:`hullcad.surface.envelope`)."""
+    outside ``bounds`` (:mod:`hullcad.surface.envelope`); regions found in ``cache`` (of
+    the same tolerance, budget and bounds) are not fitted again, new ones are added."""
     out = []
     names = region_names(faces, partition.regions)
+    cache = {} if cache is None else cache
     for k, region in enumerate(partition.regions):
-        refs, quads = region_quads(sides, faces, region, partition.triangles, f"spoke_{k}")
-        for j, quad in enumerate(quads):
+        refs, key = _fit_key(sides, faces, region, partition.triangles)
+        if key not in cache:
+            _, quads = region_quads(sides, faces, region, partition.triangles, f"spoke_{k}")
+            fits = [
+                adapt(
+                    start_at(quad.curves, quad.data, quad.params),
+                    quad.data,
+                    tolerance,
+                    count=len(quad.interior),
+                    budget=budget,
+                    checked=quad.checked,
+                    bounds=bounds,
+                )
+                for quad in quads
+            ]
+            cache[key] = (refs, quads, fits)
+        _, quads, fits = cache[key]
+        for j, (quad, fitted) in enumerate(zip(quads, fits, strict=True)):
             name = names[k] if len(quads) == 1 else numbered(names[k], j + 1)
-            start = start_at(quad.curves, quad.data, quad.params)
-            fitted = adapt(
-                start,
-                quad.data,
-                tolerance,
-                count=len(quad.interior),
-                budget=budget,
-                checked=quad.checked,
-                bounds=bounds,
-            )
             out.append(FirstFit(name, region, refs, quad, fitted))
     return out
 
