@@ -119,22 +119,7 @@ def test_closed_solid_is_valid_and_watertight(closed: dict[str, Conversion], nam
     assert report["free_edges"] > 0 and report["valid"]
 
 
-#: hull surfaces that cross their caps today (the surfaces' overshoot, not the closing)
-OVERSHOOT = {
-    "series60_cb070": "the lower patch dips 0.24 m below the base line between ST4 and ST5, "
-    "where the stations' splines overshoot, and reaches 0.06 m past the widest half-breadth",
-}
-
-
-@pytest.mark.parametrize(
-    "name",
-    [
-        pytest.param(n, marks=pytest.mark.xfail(strict=True, reason=OVERSHOOT[n]))
-        if n in OVERSHOOT
-        else n
-        for n in HULLS
-    ],
-)
+@pytest.mark.parametrize("name", HULLS)
 def test_hull_stays_inside_its_caps(closed: dict[str, Conversion], name: str) -> None:
     # a hull crossing the centre plane or the end, base and deck planes of its lines plan
     # makes the closed solid self-intersecting (valid to BRepCheck, but booleans fail on it)

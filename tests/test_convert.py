@@ -16,7 +16,8 @@ from hullcad.exchange import read_names, read_shape
 from hullcad.network import read_network
 from hullcad.network.graph import snapped
 from hullcad.surface.curves import SideCurves, sample
-from hullcad.tolerance import LEAN_MM
+from hullcad.check.truth import NetsSurface
+from hullcad.tolerance import ENVELOPE_MM, LEAN_MM
 
 FIXTURES = Path(__file__).parent.parent / "fixtures"
 
@@ -45,6 +46,41 @@ def test_sides_keep_to_the_designers_curves(series60: Conversion) -> None:
             lean, exact = sample(series60.sides.side(*ref), 200), sample(designed.side(*ref), 200)
             assert np.linalg.norm(lean - exact, axis=1).max() <= limit
             assert np.linalg.norm(lean[[0, -1]] - exact[[0, -1]], axis=1).max() < 1e-12
+
+
+def test_flat_of_bottom_stays_flat(series60: Conversion) -> None:
+    """Between the keel and WL0 (z = 0, the flat of bottom's edge), at every station and
+    midway between stations, the shell is within 5 mm of z = 0: no hump at the stations, no
+    sag between them (an interpolant's overshoot once raised it 0.67 m at midship)."""
+    network = series60.network
+    mm = network.tolerances.mm_per_unit
+    wl0 = network["WL0"].points
+    wl0 = wl0[np.argsort(wl0[:, 0])]
+    xs = np.unique(wl0[:, 0])
+    xs = np.union1d(xs, 0.5 * (xs[1:] + xs[:-1]))
+    points = []
+    for x in xs:
+        # the flat's width at x: WL0's half-breadth there (the narrower neighbour between)
+        width = float(np.interp(x, wl0[:, 0], wl0[:, 1]))
+        for y in np.linspace(0.0, 0.98 * width, 12):
+            points.append((x, y, 0.0))
+    shell = NetsSurface([p.net for p in series60.patches], scale=mm)
+    off = shell.distance(np.array(points) * mm)
+    assert len(points) > 200 and off.max() <= 5.0, f"{off.max():.2f} mm off the flat"
+
+
+def test_shell_stays_inside_the_lines(series60: Conversion) -> None:
+    """Not below the base line or across the centre plane by more than ENVELOPE_MM, nor
+    beyond B/2 by more than 1 mm, sampled densely (its poles are kept inside the designer's
+    curves' box; WL1's spline passes 0.5 mm beyond B/2 between ST5 and ST6, where its two
+    equal offsets are a sampled maximum, not a flat)."""
+    mm = series60.network.tolerances.mm_per_unit
+    low, high = series60.network.bbox()
+    for patch in series60.patches:
+        p = patch.net.sweep(12)
+        assert (low[2] - p[:, 2].min()) * mm <= ENVELOPE_MM, f"{patch.name} below the base"
+        assert -p[:, 1].min() * mm <= ENVELOPE_MM, f"{patch.name} across the centre plane"
+        assert (p[:, 1].max() - high[1]) * mm <= 1.0, f"{patch.name} beyond B/2"
 
 
 def test_shell_is_watertight_and_valid(series60: Conversion) -> None:

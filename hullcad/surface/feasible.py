@@ -21,11 +21,14 @@ from hullcad.partition import Method, Partition, TriangleMode, partition
 from hullcad.surface.adapt import FOLD_DEG, fold_deg
 from hullcad.surface.curves import SideCurves
 from hullcad.surface.envelope import Envelope, envelope
-from hullcad.surface.patch import FirstFit, FitCache, first_fits, layout_sides
+from hullcad.surface.first_fit import FirstFit, FitCache, first_fits, layout_sides
 from hullcad.tolerance import ENVELOPE_MM, MAX_PATCHES
 
 #: layouts tried at most before the last one is kept with its failures reported
 ROUNDS = 12
+#: the share of the pole budget a region's first fit may take: its seams' refit adds knots
+#: along its smooth sides (to meet the neighbours' tangent planes) within the rest
+FIRST_SHARE = 0.75
 
 
 @dataclass(frozen=True)
@@ -118,8 +121,9 @@ def fitted_layout(
             )
         sides = layout_sides(layout, faces, base)
         box = envelope(sides, faces.graph.network.tolerances.from_mm(ENVELOPE_MM))
-        fits = first_fits(layout, faces, tolerance, sides, budget, box.bounds, cache)
-        found = verdicts(fits, tolerance, budget, box)
+        first = int(FIRST_SHARE * budget)
+        fits = first_fits(layout, faces, tolerance, sides, first, box.bounds, cache)
+        found = verdicts(fits, tolerance, first, box)
         solving, fitting = solving + t1 - t0, fitting + time.perf_counter() - t1
         bad = [v.region for v in found if not v.ok and len(v.region) > 1]
         if not (limits and method == "exact" and bad) or rounds >= ROUNDS:

@@ -36,6 +36,9 @@ SHAPE_SLACK = 1e-9
 KKT_EPS = 1e-13
 #: steps of iterative refinement of the exact step on the unregularised system
 REFINE = 2
+#: the QP is solved in units of the run's size (so that its result does not depend on the
+#: model's units), to this feasibility and optimality (HiGHS's tolerances are absolute)
+QP_TOLERANCE = 1e-10
 #: a constraint counts as binding in HiGHS's solution when this close (of the run's size)
 ACTIVE = 1e-9
 
@@ -192,12 +195,17 @@ def _qp(
     scale: float,
 ) -> np.ndarray | None:
     """Minimise (x - start)' E (x - start) subject to a x = values and sign * d x >= 0 (= 0
-    where sign is 0); HiGHS finds the binding rows, numpy solves on them exactly."""
+    where sign is 0); HiGHS finds the binding rows (on the problem in units of ``scale``),
+    numpy solves on them exactly."""
     m = len(start)
     h = quiet_highs()
+    for option in ("primal_feasibility_tolerance", "dual_feasibility_tolerance"):
+        h.setOptionValue(option, QP_TOLERANCE)
     inf = highspy.kHighsInf
     h.addVars(m, np.full(m, -inf), np.full(m, inf))
-    hess = csc_matrix(tril(csc_matrix(energy / scale)))
+    given, start, values = values, start / scale, values / scale
+    weight = max(float(np.abs(np.diagonal(energy)).mean()), 1e-300)
+    hess = csc_matrix(tril(csc_matrix(energy / weight)))
     h.passHessian(
         m,
         hess.nnz,
@@ -206,7 +214,7 @@ def _qp(
         hess.indices.astype(np.int32),
         hess.data,
     )
-    h.changeColsCost(m, np.arange(m, dtype=np.int32), -(energy @ start) / scale)
+    h.changeColsCost(m, np.arange(m, dtype=np.int32), -(energy @ start) / weight)
     rows = np.vstack([a, d]) if len(d) else a
     lower = np.concatenate([values, np.where(sign >= 0, 0.0, -inf)])
     upper = np.concatenate([values, np.where(sign <= 0, 0.0, inf)])
@@ -224,9 +232,10 @@ def _qp(
     if h.getModelStatus() != highspy.HighsModelStatus.kOptimal:
         return None
     x = np.asarray(h.getSolution().col_value, float)
-    bind = np.abs(d @ x) <= ACTIVE * scale if len(d) else np.zeros(0, bool)
+    bind = np.abs(d @ x) <= ACTIVE if len(d) else np.zeros(0, bool)
     bind |= sign == 0
-    return _exact(energy, a, values, start, [tuple(np.flatnonzero(row)) for row in d[bind]])
+    equal = [tuple(np.flatnonzero(row)) for row in d[bind]]
+    return _exact(energy, a, given, start * scale, equal)
 
 
 def _exact(

@@ -18,9 +18,7 @@ import numpy as np
 from OCP.Geom import Geom_BSplineSurface
 
 from hullcad.network.faces import Faces
-from hullcad.network.graph import CurveGraph, snapped
-from hullcad.partition.model import Partition, Region, TriangleMode
-from hullcad.partition.names import numbered, region_names
+from hullcad.partition.model import Partition, Region
 from hullcad.surface.adapt import MAX_POLES, adapt
 from hullcad.surface.bspline import SurfaceNet, from_net
 from hullcad.surface.conditions import Condition, as_condition, field_angles
@@ -33,15 +31,12 @@ from hullcad.surface.continuity import (
     normal_field,
     singular_ends,
 )
-from hullcad.surface.coons import coons
-from hullcad.surface.curves import SideCurves, to_numpy
-from hullcad.surface.envelope import FREE, Bounds, envelope
-from hullcad.surface.param import CURVE_SAMPLES, region_data
-from hullcad.surface.rounds import Fitted, start_fit
-from hullcad.surface.split import Quad, make_four, split_around_point
+from hullcad.surface.curves import SideCurves
+from hullcad.surface.envelope import envelope
+from hullcad.surface.first_fit import FirstFit, first_fits, layout_sides
+from hullcad.surface.quads import SideRef
 from hullcad.tolerance import ENVELOPE_MM, G1_DEG
 
-SideRef = tuple[int, int, int]  # polycurve, first point, last point
 #: near a node where the network has no tangent plane, the part of the adjacent edge
 #: (this fraction of it) within which the two patches turn to each other
 SINGULAR_REACH = 0.02
@@ -67,83 +62,6 @@ class Patch:
     stopped: str = ""
 
 
-def side_ref(graph: CurveGraph, chain: tuple[int, ...]) -> SideRef:
-    """A side as (polycurve, first point, last point) from its chain of darts."""
-    a, b = graph.edges[chain[0] >> 1], graph.edges[chain[-1] >> 1]
-    first = a.last if chain[0] & 1 else a.first
-    last = b.first if chain[-1] & 1 else b.last
-    return a.curve, first, last
-
-
-def interior_points(faces: Faces, region: Region) -> np.ndarray:
-    """Points of the network edges inside the region (the ones the merge removed)."""
-    df = faces.dart_face
-    inside = region.faces
-    boundary_nodes = {faces.graph.tail(d) for d in region.loop}
-    pts: list[np.ndarray] = []
-    for e in faces.graph.edges:
-        a, b = int(df[2 * e.id]), int(df[2 * e.id + 1])
-        if a in inside and b in inside:
-            keep = np.ones(len(e.points), dtype=bool)
-            keep[0] = e.start not in boundary_nodes
-            keep[-1] = e.end not in boundary_nodes
-            pts.append(e.points[keep])
-    if not pts:
-        return np.zeros((0, 3))
-    return np.unique(np.concatenate(pts), axis=0)
-
-
-def curve_samples(faces: Faces, sides: SideCurves, region: Region) -> np.ndarray:
-    """Points of the interior curves' splines between their points (CURVE_SAMPLES between
-    each two): the designer's curves inside the region, not only their points."""
-    df = faces.dart_face
-    inside = region.faces
-    out = []
-    for e in faces.graph.edges:
-        if int(df[2 * e.id]) in inside and int(df[2 * e.id + 1]) in inside:
-            spline = sides.numpy_spline(e.curve, designed=True)
-            params = sides.designed(e.curve).params
-            t = params[e.first : e.last + 1]
-            f = np.arange(1, CURVE_SAMPLES + 1) / (CURVE_SAMPLES + 1)
-            out.append(spline((t[:-1, None] + f[None, :] * np.diff(t)[:, None]).ravel()))
-    return np.concatenate(out) if out else np.zeros((0, 3))
-
-
-def side_key(sides: SideCurves, ref: SideRef) -> SideKey:
-    """The key of a network side: its polycurve and the parameters of its end points."""
-    params = sides.designed(ref[0]).params
-    return SideKey(("curve", ref[0]), float(params[ref[1]]), float(params[ref[2]]))
-
-
-def region_quads(
-    sides: SideCurves, faces: Faces, region: Region, triangles: TriangleMode, name: str
-) -> tuple[tuple[SideRef, ...], list[Quad]]:
-    """A region's sides, and the quads its surface is made of: itself when four-sided."""
-    refs = tuple(side_ref(faces.graph, chain) for chain in region.sides)
-    curves = [sides.side(*ref) for ref in refs]
-    keys = [side_key(sides, ref) for ref in refs]
-    inner = interior_points(faces, region)
-    between = curve_samples(faces, sides, region)
-    n = len(curves)
-    if n == 4:
-        data = region_data(faces, sides, region)
-        c, h = data.count, data.checked
-        return refs, [
-            Quad(
-                tuple(curves),
-                tuple(keys),
-                data.points[:c],
-                data.points[c:h],
-                (data.u, data.v),
-                data.points[h:],
-            )
-        ]
-    if n < 3 or (n == 3 and triangles == "degenerate"):
-        four, four_keys = make_four(curves, keys)
-        return refs, [Quad(tuple(four), tuple(four_keys), inner, between)]
-    return refs, split_around_point(curves, keys, inner, between, name)
-
-
 def curve_sharpness(faces: Faces, sides: SideCurves) -> Callable[[Hashable], Callable]:
     """For a curve key, where along it the surface is sharp (a chine or knuckle line)."""
     g = faces.graph
@@ -166,88 +84,6 @@ def curve_sharpness(faces: Faces, sides: SideCurves) -> Callable[[Hashable], Cal
         return at
 
     return of
-
-
-def layout_sides(partition: Partition, faces: Faces, base: SideCurves | None = None) -> SideCurves:
-    """The network's side curves for a layout: lean, each through the corners of the
-    regions it bounds exactly (where other side curves meet it); the designer's curves
-    shared with ``base`` (the same network's) when given."""
-    held: dict[int, set[int]] = {}
-    for region in partition.regions:
-        for chain in region.sides:
-            curve, first, last = side_ref(faces.graph, chain)
-            held.setdefault(curve, set()).update((first, last))
-    if base is not None:
-        return base.relaid(held)
-    return SideCurves(snapped(faces.graph), held=held)
-
-
-#: first fits of regions met before: a region whose faces and side pieces are the same
-#: fits the same (keyed by :func:`_fit_key`)
-FitCache = dict[tuple, tuple[tuple[SideRef, ...], list[Quad], list[Fitted]]]
-
-
-def _fit_key(
-    sides: SideCurves, faces: Faces, region: Region, triangles: str
-) -> tuple[tuple[SideRef, ...], tuple]:
-    """A region's side refs, and a key of everything its first fits depend on: its faces,
-    the triangle mode, and its side pieces' exact poles and knots."""
-    refs = tuple(side_ref(faces.graph, chain) for chain in region.sides)
-    pieces = []
-    for ref in refs:
-        poles, knots, mults, _ = to_numpy(sides.side(*ref))
-        pieces.append((ref, poles.tobytes(), knots.tobytes(), mults.tobytes()))
-    return refs, (region.faces, triangles, tuple(pieces))
-
-
-@dataclass(frozen=True, eq=False)
-class FirstFit:
-    """One quad of a region, fitted on its own (before its seams' tangent planes)."""
-
-    name: str
-    region: Region
-    refs: tuple[SideRef, ...]
-    quad: Quad
-    fitted: Fitted
-
-
-def first_fits(
-    partition: Partition,
-    faces: Faces,
-    tolerance: float,
-    sides: SideCurves,
-    budget: int = MAX_POLES,
-    bounds: Bounds = FREE,
-    cache: FitCache | None = None,
-) -> list[FirstFit]:
-    """Every quad of every region fitted on its own, within ``budget`` poles each, no pole
-    outside ``bounds`` (:mod:`hullcad.surface.envelope`); regions found in ``cache`` (of
-    the same tolerance, budget and bounds) are not fitted again, new ones are added."""
-    out = []
-    names = region_names(faces, partition.regions)
-    cache = {} if cache is None else cache
-    for k, region in enumerate(partition.regions):
-        refs, key = _fit_key(sides, faces, region, partition.triangles)
-        if key not in cache:
-            _, quads = region_quads(sides, faces, region, partition.triangles, f"spoke_{k}")
-            fits = [
-                adapt(
-                    start_at(quad.curves, quad.data, quad.params),
-                    quad.data,
-                    tolerance,
-                    count=len(quad.interior),
-                    budget=budget,
-                    checked=quad.checked,
-                    bounds=bounds,
-                )
-                for quad in quads
-            ]
-            cache[key] = (refs, quads, fits)
-        _, quads, fits = cache[key]
-        for j, (quad, fitted) in enumerate(zip(quads, fits, strict=True)):
-            name = names[k] if len(quads) == 1 else numbered(names[k], j + 1)
-            out.append(FirstFit(name, region, refs, quad, fitted))
-    return out
 
 
 def build_patches(
@@ -307,19 +143,6 @@ def build_patches(
         patch = Patch(name, region, surface, refs, quad.interior, deviation, fitted.net, quad.keys)
         out.append(replace(patch, field_deg=worst, singular=tuple(odd[k]), stopped=fitted.stopped))
     return out
-
-
-def start_at(
-    curves: tuple, data: np.ndarray, params: tuple[np.ndarray, np.ndarray] | None
-) -> Fitted:
-    """The Coons patch of the four sides and the points' parameters on it: ``params`` (the
-    curves' own, :mod:`hullcad.surface.param`) or, without them, their projections."""
-    if params is None:
-        return start_fit(curves, data)
-    net = coons(curves)
-    u, v = params
-    distance = np.linalg.norm(net.evaluate(u, v) - data, axis=1) if len(data) else np.zeros(0)
-    return Fitted(net, np.array(u, float), np.array(v, float), distance)
 
 
 def singular_nodes(patches: list[Patch], mm_per_unit: float = 1.0) -> list[dict[str, object]]:
