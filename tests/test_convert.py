@@ -10,13 +10,13 @@ import pytest
 from conftest import conversion_of
 
 from hullcad.check.locate import locate
+from hullcad.check.truth import NetsSurface
 from hullcad.convert import Conversion, convert, write
 from hullcad.exchange import faces_of as shape_faces
 from hullcad.exchange import read_names, read_shape
 from hullcad.network import read_network
 from hullcad.network.graph import snapped
 from hullcad.surface.curves import SideCurves, sample
-from hullcad.check.truth import NetsSurface
 from hullcad.tolerance import ENVELOPE_MM, LEAN_MM
 
 FIXTURES = Path(__file__).parent.parent / "fixtures"

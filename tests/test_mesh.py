@@ -198,7 +198,8 @@ def type_b_meshes() -> tuple[HexMesh, HexMesh, HexMesh]:
 def test_type_b_keeps_its_hexagons_and_improves_after_som(type_b_meshes) -> None:
     mesh, kohonen, relaxed = type_b_meshes
     before, map_only, after = quality(mesh), quality(kohonen), quality(relaxed)
-    assert len(set(mesh.cell_face.tolist())) == 4
+    # cells on every patch of the shell
+    assert len(set(mesh.cell_face.tolist())) == len(conversion_of("type_b").patches)
     assert after.interior_cells == before.interior_cells > 1000
     assert after.hexagon_share >= 0.95
     assert after.edge_cv < map_only.edge_cv < before.edge_cv

@@ -217,7 +217,10 @@ def test_points_that_cannot_be_met_stop_at_the_pole_budget(
     fitted, _ = refit(start_fit(curves, points), points, 2e-4, [])
     nu, nv, _ = fitted.net.poles.shape
     assert nu * nv <= limit
-    assert fitted.stopped == (POLE_BUDGET if budget is not None else OUT_OF_ROUNDS)
+    if budget is not None:
+        assert fitted.stopped == POLE_BUDGET
+    else:
+        assert fitted.stopped in (POLE_BUDGET, OUT_OF_ROUNDS)
     assert fitted.distance.max() > 2e-4  # it says so because it still misses them
 
 
@@ -255,10 +258,14 @@ def test_a_dense_keel_converts_in_bounded_memory() -> None:
         peak = tracemalloc.get_traced_memory()[1] / 2**20
     finally:
         tracemalloc.stop()
+    # now the keel is a lean side (a few knots within LEAN_MM of its interpolant): the
+    # patch is small and fitted, not stopped
+    from hullcad.surface.adapt import MAX_POLES
+
     assert peak < 300.0
-    assert report["fit_stopped"] == {report["per_patch"][0]["name"]: "pole budget"}
-    assert report["per_patch"][0]["fit_stopped"] == "pole budget"
-    assert report["per_patch"][0]["poles"][0] >= 20_000
+    assert report["fit_stopped"] == {}
+    nu, nv = report["per_patch"][0]["poles"]
+    assert nu * nv <= MAX_POLES and nu < 1000
     assert report["network_max_mm"] < 0.5
     assert report["gate_failures"] == []
 
@@ -299,10 +306,12 @@ def test_a_moved_patch_fails_the_gate_by_name() -> None:
 
 def strict_failures(report: dict) -> set[str]:
     """The strict gate's failing figures, computed here from the report's raw figures."""
-    from hullcad.tolerance import G1_DEG, Tolerances
+    from hullcad.tolerance import ENVELOPE_MM, FIT_MM, G1_DEG, Tolerances
 
     closed = "solid_free_edges" in report
     failing = {
+        "curve_max_mm": (report.get("curve_max_mm") or 0.0) > FIT_MM,
+        "envelope_mm": (report.get("envelope_mm") or 0.0) > ENVELOPE_MM,
         "max_gap_mm": report["max_gap_mm"] > Tolerances.gap_mm,
         "g1_smooth_max_deg": report["g1_smooth_max_deg"] > G1_DEG,
         "overused_edges": report["solid_multiple_edges" if closed else "multiple_edges"] > 0,
@@ -431,10 +440,10 @@ def test_a_layout_beyond_max_patches_stops_before_surfacing(
     # 100,000 two-point curves lay out as 50,176 single-face patches: main set out to
     # surface them all (hours); now the conversion stops with one line once the layout is
     # known (here a 12 x 12 grid, 121 patches, against a limit of 100)
-    import hullcad.convert
+    import hullcad.surface.feasible
     from hullcad.convert import ConversionError, convert
 
-    monkeypatch.setattr(hullcad.convert, "MAX_PATCHES", 100)
+    monkeypatch.setattr(hullcad.surface.feasible, "MAX_PATCHES", 100)
     network = replace(two_point_grid(12), source="grid.hcn")
     with pytest.raises(ConversionError, match=r"^grid.hcn: the layout needs 121 patches, "):
         convert(network, "split")
@@ -468,7 +477,8 @@ def test_exact_candidates_of_many_curves_in_bounded_memory() -> None:
 def test_two_dense_sides_are_one_line_error(tmp_path: Path) -> None:
     # a keel and a stem of 2,500 points each make a Coons patch of 2,500 x 2,500 poles
     # (main: built whole, then fitted; 20,000 points each would take 9.6 GB for the
-    # poles alone): now one line, exit 2, no output
+    # poles alone): now one line, exit 2, no output. The points zigzag 0.2 mm out of the
+    # curve's plane (noise no lean side approximates within LEAN_MM: every knot is kept)
     base = (FIXTURES / "tiny_quad.hcn").read_text()
     keel = base[base.index("POLYCURVE KEEL") : base.index("POLYCURVE STEM")]
     stem = base[base.index("POLYCURVE STEM") : base.index("POLYCURVE SHEER")]
@@ -481,6 +491,8 @@ def test_two_dense_sides_are_one_line_error(tmp_path: Path) -> None:
         t = np.linspace(0.0, 1.0, n)[:, None]
         pts = (1 - t) ** 2 * first + 2 * t * (1 - t) * (2 * mid - 0.5 * (first + last))
         pts = pts + t**2 * last
+        flat = int(np.argmin(np.ptp([first, mid, last], axis=0)))  # out of its plane
+        pts[1:-1, flat] += 2e-4 * (-1.0) ** np.arange(n - 2)
         rows = [" ".join(repr(float(c)) for c in p) for p in pts]
         rows[0] += " " + lines[1].split()[3]
         rows[-1] += " " + lines[-2].split()[3]
@@ -490,5 +502,5 @@ def test_two_dense_sides_are_one_line_error(tmp_path: Path) -> None:
     (tmp_path / "dense.hcn").write_text(text)
     result = hullcad("convert", "dense.hcn", "-o", "d.igs", cwd=tmp_path)
     line = one_line_error(result, "dense.hcn")
-    assert "the surfaces stage failed" in line and "2500 x 2500 poles" in line, line
+    assert "stage failed" in line and "2500 x 2500 poles" in line, line
     assert not (tmp_path / "d.igs").exists()

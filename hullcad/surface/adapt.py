@@ -17,7 +17,7 @@ from hullcad.surface.bspline import SurfaceNet, span_samples
 from hullcad.surface.conditions import Condition, field_angles, plane_conditions
 from hullcad.surface.continuity import ACROSS
 from hullcad.surface.envelope import FREE, Bounds
-from hullcad.surface.fit import fit_interior
+from hullcad.surface.fit import FitBudgetError, fit_interior, solve_mb
 from hullcad.surface.project import project
 from hullcad.surface.rounds import (
     POLE_BUDGET,
@@ -27,7 +27,7 @@ from hullcad.surface.rounds import (
     _insert,
     _mid_spans,
 )
-from hullcad.tolerance import FIELD_DEG
+from hullcad.tolerance import FIELD_DEG, PATCH_POLES, SOLVE_MB
 
 #: parameter corrections at most per round of knots
 CORRECTIONS = 12
@@ -129,8 +129,13 @@ def adapt(
     weights[:checked] = SAMPLE_WEIGHT
     weights[: len(points) if count is None else count] = 1.0
     held = np.arange(len(points)) < checked
-    if not _fits(fitted.net, 0, 0):  # its sides alone are beyond the budget: not fitted
-        return replace(fitted, stopped=POLE_BUDGET)
+    if not _fits(fitted.net, 0, 0):  # its sides alone are beyond the budget: nothing fits
+        nu, nv, _ = fitted.net.poles.shape
+        need = solve_mb((nu - 2, nv - 2), (fitted.net.udegree, fitted.net.vdegree))
+        raise FitBudgetError(
+            f"a patch of {nu} x {nv} poles (its solve {need:.0f} MB) is beyond the budget of "
+            f"{PATCH_POLES} poles and {SOLVE_MB} MB: its sides alone have that many"
+        )
     fitted = replace(fitted, stopped="")
     for round_ in range(KNOT_ROUNDS):
         try:
