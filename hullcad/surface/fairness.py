@@ -3,6 +3,8 @@ third-order (curvature variation), scaled to the patch's side lengths."""
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 from numpy.polynomial.legendre import leggauss
 from scipy.sparse import csr_matrix, diags, kron
@@ -51,12 +53,7 @@ def thin_plate(net: SurfaceNet) -> csr_matrix:
     su, sv = lu / (u1 - u0), lv / (v1 - v0)
     gu = [gram(net.uknots, net.udegree, d) for d in range(3)]
     gv = [gram(net.vknots, net.vdegree, d) for d in range(3)]
-    energy = (
-        kron(gu[2], gv[0]) / su**4
-        + 2.0 * kron(gu[1], gv[1]) / (su * sv) ** 2
-        + kron(gu[0], gv[2]) / sv**4
-    )
-    return csr_matrix(energy * (su * sv))
+    return _plate(gu, gv, su, sv)
 
 
 def curvature_variation(net: SurfaceNet) -> csr_matrix:
@@ -70,11 +67,31 @@ def curvature_variation(net: SurfaceNet) -> csr_matrix:
     lu, lv = lengths(net)
     u0, u1, v0, v1 = net.bounds
     su, sv = lu / (u1 - u0), lv / (v1 - v0)
-    gu = [gram(net.uknots, net.udegree, d) for d in (0, 3)]
-    gv = [gram(net.vknots, net.vdegree, d) for d in (0, 3)]
-    energy = csr_matrix((kron(gu[1], gv[0]) / su**6 + kron(gu[0], gv[1]) / sv**6) * (su * sv))
-    plate = thin_plate(net)
+    # the energy depends on the knots and the side lengths only, which stay the same over
+    # a patch's parameter corrections (its sides never move): made once for them
+    return _variation(net.uknots.tobytes(), net.vknots.tobytes(), net.udegree, net.vdegree, su, sv)
+
+
+@lru_cache(maxsize=64)
+def _variation(
+    uknots: bytes, vknots: bytes, udegree: int, vdegree: int, su: float, sv: float
+) -> csr_matrix:
+    ku, kv = np.frombuffer(uknots), np.frombuffer(vknots)
+    gu = [gram(ku, udegree, d) for d in range(4)]
+    gv = [gram(kv, vdegree, d) for d in range(4)]
+    energy = csr_matrix((kron(gu[3], gv[0]) / su**6 + kron(gu[0], gv[3]) / sv**6) * (su * sv))
+    plate = _plate(gu, gv, su, sv)
     return csr_matrix(energy + BUBBLE * typical(energy) / max(typical(plate), 1e-300) * plate)
+
+
+def _plate(gu: list[csr_matrix], gv: list[csr_matrix], su: float, sv: float) -> csr_matrix:
+    """The thin-plate energy from the Gram matrices of the basis and its derivatives."""
+    energy = (
+        kron(gu[2], gv[0]) / su**4
+        + 2.0 * kron(gu[1], gv[1]) / (su * sv) ** 2
+        + kron(gu[0], gv[2]) / sv**4
+    )
+    return csr_matrix(energy * (su * sv))
 
 
 def typical(k: csr_matrix) -> float:
