@@ -36,11 +36,10 @@ SHAPE_SLACK = 1e-9
 KKT_EPS = 1e-13
 #: steps of iterative refinement of the exact step on the unregularised system
 REFINE = 2
-#: the QP is solved in units of the run's size (so that its result does not depend on the
-#: model's units), to this feasibility and optimality (HiGHS's tolerances are absolute)
-QP_TOLERANCE = 1e-10
-#: a constraint counts as binding in HiGHS's solution when this close (of the run's size)
-ACTIVE = 1e-9
+#: a constraint counts as binding in HiGHS's solution when this close (of the run's size:
+#: the QP is solved in those units, so that HiGHS's absolute tolerances, 1e-7, are the same
+#: whatever the model's units; a row that close to binding is held exactly)
+ACTIVE = 1e-6
 
 
 def interval_signs(values: np.ndarray) -> np.ndarray:
@@ -199,13 +198,13 @@ def _qp(
     numpy solves on them exactly."""
     m = len(start)
     h = quiet_highs()
-    for option in ("primal_feasibility_tolerance", "dual_feasibility_tolerance"):
-        h.setOptionValue(option, QP_TOLERANCE)
     inf = highspy.kHighsInf
     h.addVars(m, np.full(m, -inf), np.full(m, inf))
     given, start, values = values, start / scale, values / scale
-    weight = max(float(np.abs(np.diagonal(energy)).mean()), 1e-300)
-    hess = csc_matrix(tril(csc_matrix(energy / weight)))
+    # the energy of second derivatives in a parameter that runs over the run's size: the
+    # same numbers in any units (the parameter is chord length, in model units)
+    unit = scale**3
+    hess = csc_matrix(tril(csc_matrix(energy * unit)))
     h.passHessian(
         m,
         hess.nnz,
@@ -214,7 +213,7 @@ def _qp(
         hess.indices.astype(np.int32),
         hess.data,
     )
-    h.changeColsCost(m, np.arange(m, dtype=np.int32), -(energy @ start) / weight)
+    h.changeColsCost(m, np.arange(m, dtype=np.int32), -(energy @ start) * unit)
     rows = np.vstack([a, d]) if len(d) else a
     lower = np.concatenate([values, np.where(sign >= 0, 0.0, -inf)])
     upper = np.concatenate([values, np.where(sign <= 0, 0.0, inf)])
