@@ -485,7 +485,13 @@ def _unprivileged() -> list[str]:
         return []
     if shutil.which("setpriv") is None:
         pytest.skip("running as root without setpriv: cannot drop the rights")
-    return ["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups"]
+    prefix = ["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups"]
+    probe = subprocess.run(  # a checkout in a private folder (mktemp -d) is not theirs to read
+        [*prefix, sys.executable, "-c", "import hullcad"], capture_output=True, timeout=60
+    )
+    if probe.returncode != 0:
+        pytest.skip("an unprivileged user cannot import hullcad from this checkout")
+    return prefix
 
 
 def _open_folder() -> Path:
