@@ -29,49 +29,50 @@ def basis_ders(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Spans (m,) and the non-zero basis functions and derivatives (m, nder + 1, degree + 1)
     at parameters ``x`` (clamped into the domain)."""
+    # the point index is the last axis throughout, so that every slice is contiguous
     p = degree
     x = np.clip(np.asarray(x, float), knots[p], knots[-p - 1])
     m = len(x)
     span = find_spans(knots, p, x)
-    ndu = np.zeros((m, p + 1, p + 1))
-    ndu[:, 0, 0] = 1.0
-    left = np.zeros((m, p + 1))
-    right = np.zeros((m, p + 1))
+    ndu = np.empty((p + 1, p + 1, m))
+    ndu[0, 0] = 1.0
+    left = np.empty((p + 1, m))
+    right = np.empty((p + 1, m))
     for j in range(1, p + 1):
-        left[:, j] = x - knots[span + 1 - j]
-        right[:, j] = knots[span + j] - x
+        left[j] = x - knots[span + 1 - j]
+        right[j] = knots[span + j] - x
         saved = np.zeros(m)
         for r in range(j):
-            ndu[:, j, r] = right[:, r + 1] + left[:, j - r]
-            temp = ndu[:, r, j - 1] / ndu[:, j, r]
-            ndu[:, r, j] = saved + right[:, r + 1] * temp
-            saved = left[:, j - r] * temp
-        ndu[:, j, j] = saved
-    ders = np.zeros((m, nder + 1, p + 1))
-    ders[:, 0, :] = ndu[:, :, p]
-    for r in range(p + 1):
-        a = np.zeros((2, m, p + 1))
-        a[0, :, 0] = 1.0
+            ndu[j, r] = right[r + 1] + left[j - r]
+            temp = ndu[r, j - 1] / ndu[j, r]
+            ndu[r, j] = saved + right[r + 1] * temp
+            saved = left[j - r] * temp
+        ndu[j, j] = saved
+    ders = np.zeros((nder + 1, p + 1, m))
+    ders[0] = ndu[:, p]
+    for r in range(p + 1 if nder else 0):
+        a = np.zeros((2, p + 1, m))
+        a[0, 0] = 1.0
         s1, s2 = 0, 1
         for k in range(1, min(nder, p) + 1):
             d = np.zeros(m)
             rk, pk = r - k, p - k
             if r >= k:
-                a[s2, :, 0] = a[s1, :, 0] / ndu[:, pk + 1, rk]
-                d = a[s2, :, 0] * ndu[:, rk, pk]
+                a[s2, 0] = a[s1, 0] / ndu[pk + 1, rk]
+                d = a[s2, 0] * ndu[rk, pk]
             j1 = 1 if rk >= -1 else -rk
             j2 = k - 1 if r - 1 <= pk else p - r
             for j in range(j1, j2 + 1):
-                a[s2, :, j] = (a[s1, :, j] - a[s1, :, j - 1]) / ndu[:, pk + 1, rk + j]
-                d = d + a[s2, :, j] * ndu[:, rk + j, pk]
+                a[s2, j] = (a[s1, j] - a[s1, j - 1]) / ndu[pk + 1, rk + j]
+                d = d + a[s2, j] * ndu[rk + j, pk]
             if r <= pk:
-                a[s2, :, k] = -a[s1, :, k - 1] / ndu[:, pk + 1, r]
-                d = d + a[s2, :, k] * ndu[:, r, pk]
-            ders[:, k, r] = d
+                a[s2, k] = -a[s1, k - 1] / ndu[pk + 1, r]
+                d = d + a[s2, k] * ndu[r, pk]
+            ders[k, r] = d
             s1, s2 = s2, s1
     for k in range(1, nder + 1):
-        ders[:, k, :] *= factorial(p) / factorial(p - k) if k <= p else 0.0
-    return span, ders
+        ders[k] *= factorial(p) / factorial(p - k) if k <= p else 0.0
+    return span, np.ascontiguousarray(ders.transpose(2, 0, 1))
 
 
 def greville(knots: np.ndarray, degree: int) -> np.ndarray:
@@ -138,15 +139,23 @@ class SurfaceNet:
         return self._derivatives(u, v, nder)
 
     def _derivatives(self, u: np.ndarray, v: np.ndarray, nder: int) -> np.ndarray:
+        # each derivative is a sparse basis matrix (CSR built directly: every row holds the
+        # (p + 1)(q + 1) poles near its point, in order) times the poles: far faster than
+        # batched products of tiny matrices
         su, bu, sv, bv = self._bases(u, v, nder)
         p, q = self.udegree, self.vdegree
+        nv = self.poles.shape[1]
+        m, width = len(su), (p + 1) * (q + 1)
         iu = (su - p)[:, None] + np.arange(p + 1)[None, :]
         iv = (sv - q)[:, None] + np.arange(q + 1)[None, :]
-        near = self.poles[iu[:, :, None], iv[:, None, :]]  # (m, p+1, q+1, 3)
-        out = np.zeros((nder + 1, nder + 1, len(su), 3))
+        cols = (iu[:, :, None] * nv + iv[:, None, :]).reshape(-1)
+        rows = np.arange(0, m * width + 1, width)
+        flat = self.poles.reshape(-1, 3)
+        out = np.zeros((nder + 1, nder + 1, m, 3))
         for k in range(nder + 1):
             for ll in range(nder + 1 - k):
-                out[k, ll] = np.einsum("ma,mb,mabc->mc", bu[:, k], bv[:, ll], near)
+                vals = (bu[:, k, :, None] * bv[:, ll, None, :]).reshape(-1)
+                out[k, ll] = csr_matrix((vals, cols, rows), shape=(m, len(flat))) @ flat
         return out
 
     def evaluate(self, u: np.ndarray, v: np.ndarray) -> np.ndarray:
