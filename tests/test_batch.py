@@ -30,6 +30,8 @@ FAILING = ROOT / "tests" / "data" / "half_knuckle.hcn"
 TINY = sorted(FIXTURES.glob("tiny_*.hcn"))
 #: every fixture (not the bad ones, in their own folder) and the two odd ones
 INPUTS = [FIXTURES, CORRUPT, FAILING]
+#: seconds a whole ``hullcad batch`` run of the fixtures may take
+BATCH_S = 1800
 
 
 def summary(outdir: Path) -> dict:
@@ -48,7 +50,7 @@ def local(
     """The batch on the local cluster's default workers: OUTDIR, the run, its summary (as
     written then: later tests run again into the same OUTDIR)."""
     out = tmp_path_factory.mktemp("local")
-    result = run_hullcad("batch", *INPUTS, "-o", out, timeout=1800)
+    result = run_hullcad("batch", *INPUTS, "-o", out, timeout=BATCH_S)
     return out, result, summary(out)
 
 
@@ -114,11 +116,11 @@ def test_done_hulls_are_skipped_and_exit_codes_follow_the_rows(
 ) -> None:
     out, _, _ = local
     # all done before: no conversion
-    failed = run_hullcad("batch", FIXTURES, FAILING, "-o", out, timeout=1800)
+    failed = run_hullcad("batch", FIXTURES, FAILING, "-o", out, timeout=BATCH_S)
     assert failed.returncode == 4, failed.stderr
     assert summary(out)["converted"] == 0
     assert all(r["cached"] for r in summary(out)["hulls"])
-    passed = run_hullcad("batch", FIXTURES, "-o", out, timeout=1800)
+    passed = run_hullcad("batch", FIXTURES, "-o", out, timeout=BATCH_S)
     assert passed.returncode == 0, passed.stderr
     assert summary(out)["counts"] == {"passed": len(list(FIXTURES.glob("*.hcn")))}
 
@@ -175,7 +177,7 @@ def test_explicit_scheduler_gives_the_same_summary(
     local: tuple[Path, subprocess.CompletedProcess, dict], scheduler: str, tmp_path: Path
 ) -> None:
     out = tmp_path / "remote"
-    result = run_hullcad("batch", *INPUTS, "-o", out, "--scheduler", scheduler, timeout=1800)
+    result = run_hullcad("batch", *INPUTS, "-o", out, "--scheduler", scheduler, timeout=BATCH_S)
     assert result.returncode == 2, result.stderr
     remote = summary(out)
     assert remote["where"] == scheduler and remote["converted"] == len(remote["hulls"])
@@ -207,7 +209,7 @@ def test_killed_batch_resumes_with_only_what_was_left(tmp_path: Path) -> None:
     done = {p.parent.name: p.stat().st_mtime_ns for p in out.glob(f"hulls/*/{ROW_FILE}")}
     assert 2 <= len(done) < len(inputs)
     assert not (out / "summary.json").exists()
-    result = run_hullcad("batch", *inputs, "-o", out, "--workers", "1", timeout=1800)
+    result = run_hullcad("batch", *inputs, "-o", out, "--workers", "1", timeout=BATCH_S)
     assert result.returncode == 0, result.stderr
     rows = summary(out)["hulls"]
     assert {r["name"] for r in rows if r["cached"]} == set(done)
@@ -331,7 +333,7 @@ def test_bad_manifest_is_one_line_and_exit_2(tmp_path: Path, text: str, message:
     manifest.write_text(text)
     with pytest.raises(BatchError, match="^.*" + message.replace("(", r"\(")):
         make_jobs([manifest], tmp_path / "out")
-    result = run_hullcad("batch", manifest, "-o", tmp_path / "out", timeout=1800)
+    result = run_hullcad("batch", manifest, "-o", tmp_path / "out", timeout=BATCH_S)
     assert result.returncode == 2
     assert len(result.stderr.strip().splitlines()) == 1 and message in result.stderr
     assert not (tmp_path / "out").exists()

@@ -139,24 +139,28 @@ class SurfaceNet:
         return self._derivatives(u, v, nder)
 
     def _derivatives(self, u: np.ndarray, v: np.ndarray, nder: int) -> np.ndarray:
-        # each derivative is a sparse basis matrix (CSR built directly: every row holds the
-        # (p + 1)(q + 1) poles near its point, in order) times the poles: far faster than
-        # batched products of tiny matrices
-        su, bu, sv, bv = self._bases(u, v, nder)
+        bases = self._bases(u, v, nder)
+        flat = self.poles.reshape(-1, 3)
+        out = np.zeros((nder + 1, nder + 1, len(bases[0]), 3))
+        for k in range(nder + 1):
+            for ll in range(nder + 1 - k):
+                out[k, ll] = self._sparse(bases, k, ll) @ flat
+        return out
+
+    def _sparse(self, bases: tuple[np.ndarray, ...], du: int, dv: int) -> csr_matrix:
+        """The basis matrix of the du-th u and dv-th v derivative at the points of ``bases``
+        (:meth:`_bases`), built as CSR directly: every row holds the (p + 1)(q + 1) poles
+        near its point, in order (far faster than products of tiny matrices per point)."""
+        su, bu, sv, bv = bases
         p, q = self.udegree, self.vdegree
-        nv = self.poles.shape[1]
+        nu, nv, _ = self.poles.shape
         m, width = len(su), (p + 1) * (q + 1)
         iu = (su - p)[:, None] + np.arange(p + 1)[None, :]
         iv = (sv - q)[:, None] + np.arange(q + 1)[None, :]
         cols = (iu[:, :, None] * nv + iv[:, None, :]).reshape(-1)
-        rows = np.arange(0, m * width + 1, width)
-        flat = self.poles.reshape(-1, 3)
-        out = np.zeros((nder + 1, nder + 1, m, 3))
-        for k in range(nder + 1):
-            for ll in range(nder + 1 - k):
-                vals = (bu[:, k, :, None] * bv[:, ll, None, :]).reshape(-1)
-                out[k, ll] = csr_matrix((vals, cols, rows), shape=(m, len(flat))) @ flat
-        return out
+        starts = np.arange(0, m * width + 1, width)
+        vals = (bu[:, du, :, None] * bv[:, dv, None, :]).reshape(-1)
+        return csr_matrix((vals, cols, starts), shape=(m, nu * nv))
 
     def evaluate(self, u: np.ndarray, v: np.ndarray) -> np.ndarray:
         """Points (m, 3) at parameters (u, v)."""
@@ -171,17 +175,7 @@ class SurfaceNet:
 
     def basis(self, u: np.ndarray, v: np.ndarray, du: int = 0, dv: int = 0) -> csr_matrix:
         """Sparse B with d^(du+dv) S / du^du dv^dv (u_k, v_k) = B[k] @ poles.reshape(-1, 3)."""
-        su, bu, sv, bv = self._bases(u, v, max(du, dv))
-        p, q = self.udegree, self.vdegree
-        nv = self.poles.shape[1]
-        n = len(su)
-        iu = (su - p)[:, None] + np.arange(p + 1)[None, :]
-        iv = (sv - q)[:, None] + np.arange(q + 1)[None, :]
-        cols = (iu[:, :, None] * nv + iv[:, None, :]).reshape(n, -1)
-        vals = (bu[:, du, :, None] * bv[:, dv, None, :]).reshape(n, -1)
-        rows = np.repeat(np.arange(n), (p + 1) * (q + 1))
-        shape = (n, self.poles.shape[0] * nv)
-        return csr_matrix((vals.ravel(), (rows, cols.ravel())), shape=shape)
+        return self._sparse(self._bases(u, v, max(du, dv)), du, dv)
 
     def with_poles(self, poles: np.ndarray) -> SurfaceNet:
         return SurfaceNet(poles, self.uknots, self.vknots, self.udegree, self.vdegree)
