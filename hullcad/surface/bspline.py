@@ -75,6 +75,14 @@ def basis_ders(
     return span, np.ascontiguousarray(ders.transpose(2, 0, 1))
 
 
+def span_samples(knots: np.ndarray, per_span: int) -> np.ndarray:
+    """Parameters ``per_span`` to each distinct knot span (from its start), and the end."""
+    k = np.unique(knots)
+    pairs = zip(k[:-1], k[1:], strict=True)
+    steps = [np.linspace(a, b, per_span, endpoint=False) for a, b in pairs]
+    return np.concatenate([*steps, k[-1:]])
+
+
 def greville(knots: np.ndarray, degree: int) -> np.ndarray:
     """The Greville abscissae: where each basis function peaks, roughly (linear precision)."""
     n = len(knots) - degree - 1
@@ -165,6 +173,14 @@ class SurfaceNet:
     def evaluate(self, u: np.ndarray, v: np.ndarray) -> np.ndarray:
         """Points (m, 3) at parameters (u, v)."""
         return self.derivatives(u, v, 0)[0, 0]
+
+    def sweep(self, per_span: int = 6) -> np.ndarray:
+        """Points on a grid of ``per_span`` samples per knot span each way (flattened)."""
+        u0, u1, v0, v1 = self.bounds
+        gu = span_samples(self.uknots[(self.uknots >= u0) & (self.uknots <= u1)], per_span)
+        gv = span_samples(self.vknots[(self.vknots >= v0) & (self.vknots <= v1)], per_span)
+        uu, vv = np.meshgrid(gu, gv, indexing="ij")
+        return self.evaluate(uu.ravel(), vv.ravel())
 
     def normals(self, u: np.ndarray, v: np.ndarray) -> np.ndarray:
         """Unit normals S_u x S_v (m, 3); zero where the surface is degenerate."""
