@@ -72,8 +72,7 @@ def test_flat_of_bottom_stays_flat(series60: Conversion) -> None:
 def test_shell_stays_inside_the_lines(series60: Conversion) -> None:
     """Not below the base line or across the centre plane by more than ENVELOPE_MM, nor
     beyond B/2 by more than 1 mm, sampled densely (its poles are kept inside the designer's
-    curves' box; WL1's spline passes 0.5 mm beyond B/2 between ST5 and ST6, where its two
-    equal offsets are a sampled maximum, not a flat)."""
+    curves' box, and WL1's spline keeps B/2, given at ST5 and ST6, between them)."""
     mm = series60.network.tolerances.mm_per_unit
     low, high = series60.network.bbox()
     for patch in series60.patches:

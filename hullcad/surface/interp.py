@@ -6,13 +6,14 @@ second-order accurate on uneven spacing), so it is kept wherever it keeps the da
 Where it does not (a flat of bottom given by two offsets at z = 0 followed by a tight bilge
 makes it bulge 0.64 m out of the flat), the curve is refined (a knot midway between each two
 points) and solved as a convex QP per coordinate: as near as possible to that interpolant
-(the energy of the difference's second derivative) while interpolating every point, constant
-on a coordinate's flats (two consecutive points with equal values: all its poles there
-equal) and monotone where the data is monotone on the interval and both its neighbours (its
-poles there monotone, which makes the curve so). Intervals next to an extremum of the data
-are free, so a smooth maximum between two points is not cut off. HiGHS solves the QP and
-finds which constraints bind; the equality-constrained problem on those is then solved
-exactly, so points and flats hold to rounding.
+(the energy of the difference's second derivative) while interpolating every point,
+constant on a coordinate's flats (two consecutive points with equal values, a plateau or a
+maximum given twice: all its poles there equal) and monotone where the data is monotone on
+the interval and both its neighbours (its poles there monotone, which makes the curve so).
+Intervals next to an extremum of the data between two points are free, so a smooth maximum
+there is not cut off. HiGHS solves the QP and finds which constraints bind; the
+equality-constrained problem on those is then solved exactly, so points and flats hold to
+rounding.
 """
 
 from __future__ import annotations
@@ -44,9 +45,10 @@ ACTIVE = 1e-6
 
 def interval_signs(values: np.ndarray) -> np.ndarray:
     """Per interval between consecutive points: +1 or -1 where the coordinate is monotone
-    there and on its neighbours (no strict sign change among the three), 0 on a flat that is
-    not an isolated one between a rise and a fall (a plateau or a sampled extremum), and 2
-    where the interval is left free (next to an extremum of the data)."""
+    there and on its neighbours (no strict sign change among the three), 0 on a flat (two
+    equal values: a plateau, or a maximum the designer gave twice, as a waterline's B/2 at
+    two stations; the curve goes no further than the data there), and 2 where the interval
+    is left free (next to an extremum of the data between two points)."""
     delta = np.sign(np.diff(values))
     n = len(delta)
     out = np.full(n, 2)
@@ -54,8 +56,7 @@ def interval_signs(values: np.ndarray) -> np.ndarray:
         left = delta[i - 1] if i > 0 else 0.0
         right = delta[i + 1] if i < n - 1 else 0.0
         if delta[i] == 0:
-            if left * right >= 0:
-                out[i] = 0
+            out[i] = 0
         elif left * delta[i] >= 0 and right * delta[i] >= 0:
             out[i] = int(delta[i])
     return out
