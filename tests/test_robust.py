@@ -8,6 +8,7 @@ network taken for a surface, non-finite figures in a report, a failing result pa
 from __future__ import annotations
 
 import json
+import re
 import signal
 import subprocess
 import sys
@@ -502,5 +503,7 @@ def test_two_dense_sides_are_one_line_error(tmp_path: Path) -> None:
     (tmp_path / "dense.hcn").write_text(text)
     result = hullcad("convert", "dense.hcn", "-o", "d.igs", cwd=tmp_path)
     line = one_line_error(result, "dense.hcn")
-    assert "stage failed" in line and "2500 x 2500 poles" in line, line
+    size = re.search(r"make (\d+) x (\d+) poles", line)
+    assert "stage failed" in line and size, line
+    assert min(int(size[1]), int(size[2])) >= 2500, line  # a pole at least per point
     assert not (tmp_path / "d.igs").exists()

@@ -3,7 +3,7 @@
 The side curves of a layout are lean, held at the layout's corners (:func:`layout_sides`).
 A region's fit is kept across layouts while its faces and side pieces stay the same
 (:data:`FitCache`), and is checked at the samples the shape check takes: what the check
-would find missed is fitted again (:func:`_held_between`).
+would find missed is fitted again (:func:`held_between`).
 """
 
 from __future__ import annotations
@@ -17,6 +17,7 @@ from hullcad.network.graph import snapped
 from hullcad.partition.model import Partition, Region
 from hullcad.partition.names import numbered, region_names
 from hullcad.surface.adapt import MAX_POLES, adapt
+from hullcad.surface.conditions import Condition
 from hullcad.surface.coons import coons
 from hullcad.surface.curves import CURVE_SAMPLES as CHECKED_SAMPLES
 from hullcad.surface.curves import SideCurves, to_numpy
@@ -104,8 +105,8 @@ def first_fits(
                 )
                 for quad in quads
             ]
-            dense = curve_samples(faces, sides, region, CHECKED_SAMPLES - 1)
-            quads, fits = _held_between(quads, fits, dense, tolerance, budget, bounds)
+            dense = dense_samples(faces, sides, region)
+            quads, fits = held_between(quads, fits, dense, tolerance, budget, bounds)
             cache[key] = (refs, quads, fits)
         _, quads, fits = cache[key]
         for j, (quad, fitted) in enumerate(zip(quads, fits, strict=True)):
@@ -114,21 +115,30 @@ def first_fits(
     return out
 
 
-def _held_between(
+def dense_samples(faces: Faces, sides: SideCurves, region: Region) -> np.ndarray:
+    """The samples the shape check takes of the designer's curves inside ``region``:
+    CHECKED_SAMPLES to an interval between two points."""
+    return curve_samples(faces, sides, region, CHECKED_SAMPLES - 1)
+
+
+def held_between(
     quads: list[Quad],
     fits: list[Fitted],
     dense: np.ndarray,
     tolerance: float,
     budget: int,
     bounds: Bounds,
+    conditions: list[list[Condition]] | None = None,
 ) -> tuple[list[Quad], list[Fitted]]:
-    """The fits checked at the samples the shape check takes (``dense``, every designer's
-    curve inside the region, CHECKED_SAMPLES to an interval): samples a quad misses by
-    more than ``tolerance`` join its curve samples, and it is fitted again from where it
-    was, until none is missed (or DENSE_ROUNDS). Each sample goes to the nearest quad."""
+    """The fits checked at the samples the shape check takes (``dense``,
+    :func:`dense_samples`): samples a quad misses by more than ``tolerance`` join its curve
+    samples, and it is fitted again from where it was (along its seams' ``conditions``,
+    per quad, when given), until none is missed (or DENSE_ROUNDS). Each sample goes to the
+    nearest quad."""
     if not len(dense):
         return quads, fits
     quads, fits = list(quads), list(fits)
+    conditions = conditions or [[] for _ in quads]
     for _ in range(DENSE_ROUNDS):
         found = [project(f.net, dense) for f in fits]
         nearest = np.argmin(np.stack([p.distance for p in found]), axis=0)
@@ -152,6 +162,7 @@ def _held_between(
                 start,
                 quad.data,
                 tolerance,
+                conditions[j],
                 count=c,
                 budget=budget,
                 checked=quad.checked,

@@ -33,7 +33,13 @@ from hullcad.surface.continuity import (
 )
 from hullcad.surface.curves import SideCurves
 from hullcad.surface.envelope import envelope
-from hullcad.surface.first_fit import FirstFit, first_fits, layout_sides
+from hullcad.surface.first_fit import (
+    FirstFit,
+    dense_samples,
+    first_fits,
+    held_between,
+    layout_sides,
+)
 from hullcad.surface.quads import SideRef
 from hullcad.tolerance import ENVELOPE_MM, G1_DEG
 
@@ -117,12 +123,11 @@ def build_patches(
         for patch, side in pair:
             conditions[patch].append(as_condition(field, patch, side, keys))
             odd[patch].extend(ends)
-    out = []
-    for k, ((name, region, refs, quad), fitted) in enumerate(zip(made, first, strict=True)):
-        worst = 0.0
+    refit = list(first)
+    for k, (_, _, _, quad) in enumerate(made):
         if conditions[k]:
-            fitted = adapt(
-                fitted,
+            refit[k] = adapt(
+                first[k],
                 quad.data,
                 tolerance,
                 conditions[k],
@@ -131,13 +136,37 @@ def build_patches(
                 checked=quad.checked,
                 bounds=bounds,
             )
-            worst = max(
-                (
-                    float(field_angles(fitted.net, first[k].net, c)[1].max(initial=0.0))
-                    for c in conditions[k]
-                ),
-                default=0.0,
-            )
+    quads = [quad for _, _, _, quad in made]
+    by_region: dict[frozenset[int], list[int]] = {}
+    for k, (_, region, _, _) in enumerate(made):
+        by_region.setdefault(region.faces, []).append(k)
+    for ks in by_region.values():
+        if not any(conditions[k] for k in ks):
+            continue  # the first fits stand, checked already
+        # the seams' refit moves the surface between its data: checked again as the first
+        # fits were, at the shape check's samples of the curves inside the region
+        dense = dense_samples(faces, sides, made[ks[0]][1])
+        held = held_between(
+            [quads[k] for k in ks],
+            [refit[k] for k in ks],
+            dense,
+            tolerance,
+            MAX_POLES,
+            bounds,
+            [conditions[k] for k in ks],
+        )
+        for k, quad, fitted in zip(ks, *held, strict=True):
+            quads[k], refit[k] = quad, fitted
+    out = []
+    for k, ((name, region, refs, _), fitted) in enumerate(zip(made, refit, strict=True)):
+        quad = quads[k]
+        worst = max(
+            (
+                float(field_angles(fitted.net, first[k].net, c)[1].max(initial=0.0))
+                for c in conditions[k]
+            ),
+            default=0.0,
+        )
         surface = from_net(fitted.net)
         deviation = fitted.deviation_of(len(quad.interior))
         patch = Patch(name, region, surface, refs, quad.interior, deviation, fitted.net, quad.keys)
