@@ -311,6 +311,7 @@ def strict_failures(report: dict) -> set[str]:
 
     closed = "solid_free_edges" in report
     failing = {
+        "network_max_mm": report["network_max_mm"] > FIT_MM,
         "curve_max_mm": (report.get("curve_max_mm") or 0.0) > FIT_MM,
         "envelope_mm": (report.get("envelope_mm") or 0.0) > ENVELOPE_MM,
         "max_gap_mm": report["max_gap_mm"] > Tolerances.gap_mm,

@@ -88,6 +88,16 @@ def _size(nets: Sequence[SurfaceNet]) -> float:
     return float(np.ptp(pts, axis=0).max())
 
 
+def _cut_figure(
+    nets: Sequence[SurfaceNet], network: Network | None, mm: float, size: tuple[float, float]
+) -> tuple[dict[int, list[float]], dict[int, list[Cut]], Figure]:
+    """The plan's levels, the shell's cuts at them and an empty figure to draw them on."""
+    levels = plan_levels(nets, network, mm)
+    fig = Figure(figsize=size)
+    FigureCanvasAgg(fig)
+    return levels, cuts_of(nets, levels), fig
+
+
 def plot_lines(
     nets: Sequence[SurfaceNet],
     path: str | os.PathLike[str],
@@ -97,11 +107,8 @@ def plot_lines(
 ) -> None:
     """Body plan, profile and half-breadth plan of the shell's cuts, the network's points
     (scaled by ``mm`` into the shell's units) over them, written atomically as PNG."""
-    levels = plan_levels(nets, network, mm)
-    cuts = cuts_of(nets, levels)
+    levels, cuts, fig = _cut_figure(nets, network, mm, (16, 11))
     points = np.concatenate([c.points for c in network.polycurves]) * mm if network else None
-    fig = Figure(figsize=(16, 11))
-    FigureCanvasAgg(fig)
     grid = fig.add_gridspec(2, 2, width_ratios=(1, 2.2))
     body = fig.add_subplot(grid[:, 0])
     profile, plan = fig.add_subplot(grid[0, 1]), fig.add_subplot(grid[1, 1])
@@ -137,11 +144,8 @@ def plot_curvature(
     title: str = "",
 ) -> None:
     """Curvature combs on the body plan (stations) and half-breadth plan (waterlines)."""
-    levels = plan_levels(nets, network, mm)
-    cuts = cuts_of(nets, levels)
+    levels, cuts, fig = _cut_figure(nets, network, mm, (16, 9))
     size = _size(nets)
-    fig = Figure(figsize=(16, 9))
-    FigureCanvasAgg(fig)
     body, plan = fig.add_subplot(1, 2, 1), fig.add_subplot(1, 2, 2)
     every = np.concatenate([np.abs(c.curvature) for a in (0, 2) for c in cuts[a]] or [[1.0]])
     top = float(np.percentile(every, 95))  # a corner's spike would flatten every other comb
