@@ -176,12 +176,22 @@ def scheduler(tmp_path: Path) -> Iterator[str]:
 def test_explicit_scheduler_gives_the_same_summary(
     local: tuple[Path, subprocess.CompletedProcess, dict], scheduler: str, tmp_path: Path
 ) -> None:
+    # the small hulls and the two odd ones: the rows a scheduler makes are what matters, and
+    # every fixture through it again would double the suite's longest test
     out = tmp_path / "remote"
-    result = run_hullcad("batch", *INPUTS, "-o", out, "--scheduler", scheduler, timeout=BATCH_S)
+    inputs = [*TINY, FIXTURES / "wigley.hcn", FIXTURES / "type_a.hcn", CORRUPT, FAILING]
+    result = run_hullcad("batch", *inputs, "-o", out, "--scheduler", scheduler, timeout=BATCH_S)
     assert result.returncode == 2, result.stderr
     remote = summary(out)
     assert remote["where"] == scheduler and remote["converted"] == len(remote["hulls"])
-    assert steady(remote["hulls"]) == steady(local[2]["hulls"])
+    assert len(remote["hulls"]) == len(inputs)
+    names = {r["name"] for r in remote["hulls"]}
+    ours = [r for r in local[2]["hulls"] if r["name"] in names]
+
+    def by_name(rows: list[dict]) -> list[dict]:
+        return sorted(steady(rows), key=lambda r: r["name"])
+
+    assert by_name(remote["hulls"]) == by_name(ours)
 
 
 # ------------------------------------------------------------------------------------------
