@@ -136,6 +136,35 @@ def test_a_side_halved_beside_a_knot_still_fits() -> None:
             assert fitted.deviation_of(len(quad.interior)) <= 2e-4
 
 
+def test_spokes_pass_through_the_curves_they_cross() -> None:
+    # main: type_c's five-sided bottom was split by spokes lifted from the points alone; one
+    # passed 1.4 mm beside BT3 where it crossed it, so neither quad along it could meet BT3
+    # there (whatever their poles) and the region was forbidden: 14 patches, not 11
+    from hullcad.surface.curves import sample
+    from hullcad.surface.split import split_around_point
+
+    curves, keys, _ = pentagon_with_a_knot_beside_its_middle()
+    y = np.linspace(0.5, 8.0, 400)
+    line = np.column_stack([np.full_like(y, 4.0), y, 0.04 * y**2 + 0.02])  # 20 mm above
+
+    def misses(lines: list[np.ndarray]) -> list[float]:
+        quads = split_around_point(curves, keys, np.zeros((0, 3)), np.zeros((0, 3)), "s", lines)
+        out = []
+        for quad in quads:
+            pts = sample(quad.curves[3], 4000)  # spoke k - 1, shared with the quad before
+            k = np.flatnonzero(np.diff(np.sign(pts[:, 0] - 4.0)) != 0)
+            for i in k:
+                w = (4.0 - pts[i, 0]) / (pts[i + 1, 0] - pts[i, 0])
+                at = pts[i] + w * (pts[i + 1] - pts[i])
+                out.append(abs(at[2] - (0.04 * at[1] ** 2 + 0.02)))
+        return out
+
+    through, beside = misses([line]), misses([])
+    assert len(through) >= 2 and len(beside) >= 2
+    assert max(through) < 1e-4
+    assert min(beside) > 5e-3  # without the curve the spokes stay on the sheet
+
+
 HEADER = "HULLCAD NETWORK 1\nUNITS M\nTOLERANCE 0.0005\n"
 
 

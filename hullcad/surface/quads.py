@@ -46,21 +46,35 @@ def interior_points(faces: Faces, region: Region) -> np.ndarray:
     return np.unique(np.concatenate(pts), axis=0)
 
 
-def curve_samples(
+def curve_lines(
     faces: Faces, sides: SideCurves, region: Region, between: int = CURVE_SAMPLES
-) -> np.ndarray:
-    """Points of the interior curves' splines between their points (``between`` between
-    each two): the designer's curves inside the region, not only their points."""
+) -> list[np.ndarray]:
+    """The interior curves' splines, one polyline per network edge inside the region: its
+    points and ``between`` samples between each two."""
     df = faces.dart_face
     inside = region.faces
     out = []
     for e in faces.graph.edges:
         if int(df[2 * e.id]) in inside and int(df[2 * e.id + 1]) in inside:
             spline = sides.numpy_spline(e.curve, designed=True)
-            params = sides.designed(e.curve).params
-            t = params[e.first : e.last + 1]
-            f = np.arange(1, between + 1) / (between + 1)
-            out.append(spline((t[:-1, None] + f[None, :] * np.diff(t)[:, None]).ravel()))
+            t = sides.designed(e.curve).params[e.first : e.last + 1]
+            f = np.arange(between + 1) / (between + 1)
+            inner = (t[:-1, None] + f[None, :] * np.diff(t)[:, None]).ravel()
+            out.append(spline(np.append(inner, t[-1])))
+    return out
+
+
+def curve_samples(
+    faces: Faces, sides: SideCurves, region: Region, between: int = CURVE_SAMPLES
+) -> np.ndarray:
+    """Points of the interior curves' splines between their points (``between`` between
+    each two): the designer's curves inside the region, not only their points."""
+    return between_points(curve_lines(faces, sides, region, between), between)
+
+
+def between_points(lines: list[np.ndarray], between: int) -> np.ndarray:
+    """The samples of :func:`curve_lines` (made with ``between``) without the points."""
+    out = [line[np.arange(len(line)) % (between + 1) != 0] for line in lines]
     return np.concatenate(out) if out else np.zeros((0, 3))
 
 
@@ -78,7 +92,8 @@ def region_quads(
     curves = [sides.side(*ref) for ref in refs]
     keys = [side_key(sides, ref) for ref in refs]
     inner = interior_points(faces, region)
-    between = curve_samples(faces, sides, region)
+    lines = curve_lines(faces, sides, region)
+    between = between_points(lines, CURVE_SAMPLES)
     n = len(curves)
     if n == 4:
         data = region_data(faces, sides, region)
@@ -96,4 +111,4 @@ def region_quads(
     if n < 3 or (n == 3 and triangles == "degenerate"):
         four, four_keys = make_four(curves, keys)
         return refs, [Quad(tuple(four), tuple(four_keys), inner, between)]
-    return refs, split_around_point(curves, keys, inner, between, name)
+    return refs, split_around_point(curves, keys, inner, between, name, lines)

@@ -4,11 +4,14 @@ An n-sided region (n = 3 or n >= 5) is cut into n quads around an inner point, t
 exporters' way (thesis Fig. 2.4): a spoke runs from the inner point to the middle of each
 side. A triangle may instead become one degenerate quad (its longest side cut in two, a
 straight corner there), and a region with fewer than three corners takes corners on its
-longest sides. Spokes follow a smooth fit of the region's own points, so they lie on the hull.
+longest sides. Spokes follow a smooth fit of the region's own points, so they lie on the hull,
+and pass through the designer's curves where they cross them: the quads meet along a spoke,
+so a curve the spoke missed there could not be met by either.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -28,6 +31,9 @@ HALF_SNAP = 0.05
 #: points each value of the height field is interpolated from (a global thin-plate fit
 #: is cubic in the number of points)
 HEIGHT_NEIGHBOURS = 64
+#: a spoke's own points nearer than this share of its length to a crossing give way to it
+#: (and crossings this near the spoke's ends are left to the ends)
+CROSSING_GAP = 0.25 / (SPOKE_POINTS - 1)
 
 
 @dataclass(frozen=True, eq=False)
@@ -143,9 +149,11 @@ def split_around_point(
     interior: np.ndarray,
     between: np.ndarray,
     name: str,
+    lines: Sequence[np.ndarray] = (),
 ) -> list[Quad]:
     """n quads around an inner point: corner k, half of side k, spoke k, spoke k - 1, and the
-    second half of side k - 1; spoke k lies on the curve ``(name, k)``."""
+    second half of side k - 1; spoke k lies on the curve ``(name, k)`` and passes through
+    the region's curves (``lines``, polylines of their splines) where it crosses them."""
     n = len(curves)
     boundary = np.concatenate([sample(c, 12)[:-1] for c in curves])
     height = _Height(np.concatenate([boundary, interior]) if len(interior) else boundary)
@@ -155,11 +163,12 @@ def split_around_point(
     st_centre = height.flat(boundary).mean(axis=0)
     spokes = []
     for k in range(n):
-        t = np.linspace(0.0, 1.0, SPOKE_POINTS)[:, None]
-        pts = height.lift(st_centre + t * (st_mid[k] - st_centre))
+        t = np.linspace(0.0, 1.0, SPOKE_POINTS)
+        pts = height.lift(st_centre + t[:, None] * (st_mid[k] - st_centre))
         pts[-1] = mids[k]
         if k:
             pts[0] = _xyz(spokes[0].StartPoint())
+        pts = _through_crossings(t, pts, _crossings(height, st_centre, st_mid[k], lines))
         spokes.append(polycurve_spline(pts, [False] * len(pts)).spline)
     half_keys = [key_halves(key, c) for key, c in zip(keys, curves, strict=True)]
     spoke_keys = [
@@ -184,6 +193,48 @@ def split_around_point(
 
         quads.append(Quad(tuple(loop), loop_keys, inside(interior), inside(between)))
     return quads
+
+
+def _crossings(
+    height: _Height, start: np.ndarray, end: np.ndarray, lines: Sequence[np.ndarray]
+) -> tuple[np.ndarray, np.ndarray]:
+    """Where the spoke from ``start`` to ``end`` (in the height field's plane) crosses the
+    polylines ``lines``: its parameters (0 to 1) and the points on the lines there."""
+    d = end - start
+    ts, points = [], []
+    for line in lines:
+        st = height.flat(line)
+        p, r = st[:-1], np.diff(st, axis=0)
+        denom = d[0] * r[:, 1] - d[1] * r[:, 0]
+        ok = np.abs(denom) > 1e-12 * np.linalg.norm(d) * np.linalg.norm(r, axis=1)
+        w = np.where(ok, denom, 1.0)
+        q = p - start
+        t = (q[:, 0] * r[:, 1] - q[:, 1] * r[:, 0]) / w
+        s = (q[:, 0] * d[1] - q[:, 1] * d[0]) / w
+        hit = ok & (t > CROSSING_GAP) & (t < 1.0 - CROSSING_GAP) & (s >= 0.0) & (s < 1.0)
+        ts.append(t[hit])
+        points.append(line[:-1][hit] + s[hit, None] * np.diff(line, axis=0)[hit])
+    if not ts:
+        return np.zeros(0), np.zeros((0, 3))
+    t, pts = np.concatenate(ts), np.concatenate(points)
+    order = np.argsort(t, kind="stable")
+    # two curves crossing each other on the spoke: one point there
+    keep = np.diff(t[order], prepend=-1.0) > CROSSING_GAP / 2
+    return t[order][keep], pts[order][keep]
+
+
+def _through_crossings(
+    t: np.ndarray, pts: np.ndarray, crossings: tuple[np.ndarray, np.ndarray]
+) -> np.ndarray:
+    """A spoke's points (at parameters ``t``) with its crossings put in, in order; its own
+    points too near a crossing dropped (its ends kept)."""
+    ct, cp = crossings
+    if not len(ct):
+        return pts
+    near = np.abs(t[:, None] - ct[None, :]).min(axis=1) < CROSSING_GAP
+    near[[0, -1]] = False
+    order = np.argsort(np.concatenate([t[~near], ct]), kind="stable")
+    return np.concatenate([pts[~near], cp])[order]
 
 
 def _xyz(p: gp_Pnt) -> np.ndarray:
