@@ -149,26 +149,41 @@ class SurfaceNet:
     def _derivatives(self, u: np.ndarray, v: np.ndarray, nder: int) -> np.ndarray:
         bases = self._bases(u, v, nder)
         flat = self.poles.reshape(-1, 3)
+        layout = self._layout(bases)
         out = np.zeros((nder + 1, nder + 1, len(bases[0]), 3))
         for k in range(nder + 1):
             for ll in range(nder + 1 - k):
-                out[k, ll] = self._sparse(bases, k, ll) @ flat
+                out[k, ll] = self._sparse(bases, k, ll, layout) @ flat
         return out
 
-    def _sparse(self, bases: tuple[np.ndarray, ...], du: int, dv: int) -> csr_matrix:
-        """The basis matrix of the du-th u and dv-th v derivative at the points of ``bases``
-        (:meth:`_bases`), built as CSR directly: every row holds the (p + 1)(q + 1) poles
-        near its point, in order (far faster than products of tiny matrices per point)."""
-        su, bu, sv, bv = bases
+    def _layout(self, bases: tuple[np.ndarray, ...]) -> tuple[np.ndarray, np.ndarray]:
+        """The CSR column indices and row starts of the basis matrices at the points of
+        ``bases``: every row holds the (p + 1)(q + 1) poles near its point, in order (the
+        same for every derivative, so made once)."""
+        su, _, sv, _ = bases
         p, q = self.udegree, self.vdegree
-        nu, nv, _ = self.poles.shape
-        m, width = len(su), (p + 1) * (q + 1)
-        iu = (su - p)[:, None] + np.arange(p + 1)[None, :]
-        iv = (sv - q)[:, None] + np.arange(q + 1)[None, :]
-        cols = (iu[:, :, None] * nv + iv[:, None, :]).reshape(-1)
-        starts = np.arange(0, m * width + 1, width)
+        nv = self.poles.shape[1]
+        width = (p + 1) * (q + 1)
+        iu = (su - p).astype(np.int32)[:, None] + np.arange(p + 1, dtype=np.int32)[None, :]
+        iv = (sv - q).astype(np.int32)[:, None] + np.arange(q + 1, dtype=np.int32)[None, :]
+        cols = (iu[:, :, None] * np.int32(nv) + iv[:, None, :]).reshape(-1)
+        return cols, np.arange(0, len(su) * width + 1, width, dtype=np.int32)
+
+    def _sparse(
+        self,
+        bases: tuple[np.ndarray, ...],
+        du: int,
+        dv: int,
+        layout: tuple[np.ndarray, np.ndarray] | None = None,
+    ) -> csr_matrix:
+        """The basis matrix of the du-th u and dv-th v derivative at the points of ``bases``
+        (:meth:`_bases`), built as CSR directly (far faster than products of tiny matrices
+        per point), on ``layout`` (:meth:`_layout`) when given."""
+        _, bu, _, bv = bases
+        cols, starts = self._layout(bases) if layout is None else layout
         vals = (bu[:, du, :, None] * bv[:, dv, None, :]).reshape(-1)
-        return csr_matrix((vals, cols, starts), shape=(m, nu * nv))
+        nu, nv, _ = self.poles.shape
+        return csr_matrix((vals, cols, starts), shape=(len(bu), nu * nv))
 
     def evaluate(self, u: np.ndarray, v: np.ndarray) -> np.ndarray:
         """Points (m, 3) at parameters (u, v)."""
