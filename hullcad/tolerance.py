@@ -72,6 +72,10 @@ MAX_PATCHES = 10_000
 #: a shell may leave the lines' envelope (below their lowest point, beyond their largest
 #: half-breadth, across the centre plane) by this much at most (mm)
 ENVELOPE_MM = 0.01
+#: and above its highest point, aft or forward of its ends by this share of the box's
+#: diagonal at most (a patch may round a stem or a sheer a little; one that leaves the box
+#: by metres is not the hull)
+ENVELOPE_ENDS_SHARE = 1e-3
 #: patch sides keep within this of the designer's interpolating splines (mm): knots the
 #: interpolant has at every point are removed while it holds (the sides' poles are rows of
 #: both patches they bound)

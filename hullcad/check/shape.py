@@ -4,7 +4,9 @@
 the designer's splines sampled densely (between every two points, not only at them) and
 each sample's distance to the shell. ``envelope_mm``: how far the shell leaves the lines'
 envelope, the box the curves span: below the lowest of them, beyond the largest
-half-breadth, across the centre plane (a half hull's), each in mm, the largest reported.
+half-breadth, across the centre plane (a half hull's), each in mm, and above the highest,
+aft or forward of their ends by more than ENVELOPE_ENDS_SHARE of the box, the largest
+reported.
 The curves' own splines may pass a little beyond their points (a waterline's beam between
 two stations), so the envelope is theirs, sampled as densely.
 """
@@ -23,6 +25,7 @@ from hullcad.check.truth import NetsSurface
 from hullcad.network import Network
 from hullcad.surface.bspline import SurfaceNet, to_net
 from hullcad.surface.curves import CURVE_SAMPLES, SideCurves
+from hullcad.surface.envelope import ends_margin
 from hullcad.tolerance import FIT_AIM, FIT_MM
 
 #: curve samples farther than this (mm, what a fit aims at) are looked for again globally
@@ -42,6 +45,10 @@ class ShapeFigures:
     below_mm: float
     beyond_mm: float
     across_mm: float
+    #: above the highest curve, aft of the aftmost, forward of the foremost
+    above_mm: float = 0.0
+    aft_mm: float = 0.0
+    fore_mm: float = 0.0
 
     def measures(self) -> dict[str, float]:
         """The figures a check report carries."""
@@ -83,7 +90,9 @@ def net_figures(
     mm = network.tolerances.mm_per_unit
     samples = curve_samples(network) * mm
     if not nets:
-        return ShapeFigures(np.inf, np.inf, (0.0, 0.0, 0.0), np.inf, np.inf, np.inf, np.inf)
+        return ShapeFigures(
+            np.inf, np.inf, (0.0, 0.0, 0.0), np.inf, np.inf, np.inf, np.inf, np.inf, np.inf, np.inf
+        )
     shell_surface = NetsSurface(nets)
     d = shell_surface.distance(samples, recheck=RECHECK_MM)
     if both_halves:
@@ -96,12 +105,19 @@ def net_figures(
     below = max(lowest - float(shell[:, 2].min(initial=lowest)), 0.0)
     beyond = max(float(y.max(initial=widest)) - widest, 0.0)
     across = 0.0 if both_halves else max(-float(shell[:, 1].min(initial=0.0)), 0.0)
+    highest = float(samples[:, 2].max())
+    above = max(float(shell[:, 2].max(initial=highest)) - highest, 0.0)
+    aft = max(float(samples[:, 0].min()) - float(shell[:, 0].min(initial=np.inf)), 0.0)
+    fore = max(float(shell[:, 0].max(initial=-np.inf)) - float(samples[:, 0].max()), 0.0)
     return ShapeFigures(
         float(d[k]),
         float(np.sqrt(np.mean(d**2))),
         tuple(float(c) for c in samples[k]),  # type: ignore[arg-type]
-        max(below, beyond, across),
+        max(below, beyond, across, max(above, aft, fore) - ends_margin(samples)),
         below,
         beyond,
         across,
+        above,
+        aft,
+        fore,
     )

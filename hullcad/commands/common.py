@@ -44,7 +44,7 @@ PlotOpt = Annotated[
 MethodOpt = Annotated[
     str,
     typer.Option(
-        help="split, recursive, ga, joint or exact",
+        help=", ".join(METHODS[:-1]) + " or " + METHODS[-1],
         callback=one_of(*METHODS),
     ),
 ]

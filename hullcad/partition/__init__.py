@@ -33,6 +33,8 @@ class Options:
     time_limit: float = 30.0
     triangles: TriangleMode = "split"
     forbid: Sequence[frozenset[int]] = ()
+    #: the most faces a region may hold (exact only; None: no limit)
+    max_faces: int | None = None
 
 
 #: the methods, by name: each a function of the faces and the options (GA and joint seeded
@@ -44,14 +46,19 @@ REGISTRY: dict[str, Callable[[Faces, Options], Partition]] = {
     ),
     "ga": lambda f, o: genetic(f, seed=o.seed or 0, triangles=o.triangles),
     "joint": lambda f, o: joint(f, max_combs=o.max_combs, seed=o.seed or 0, triangles=o.triangles),
-    "exact": lambda f, o: exact(f, time_limit=o.time_limit, triangles=o.triangles, forbid=o.forbid),
+    "exact": lambda f, o: exact(
+        f, time_limit=o.time_limit, triangles=o.triangles, forbid=o.forbid, max_faces=o.max_faces
+    ),
 }
-METHODS: tuple[str, ...] = get_args(Method)
+#: the methods' names, from the one table (the type checker's ``Method`` must name the same)
+METHODS: tuple[str, ...] = tuple(REGISTRY)
+assert set(METHODS) == set(get_args(Method)), "Method and REGISTRY name different methods"
 
 
 def partition(faces: Faces, method: Method = "exact", **options: Any) -> Partition:
     """Run one method (:data:`REGISTRY`) with its :class:`Options`. ``forbid`` (exact only):
-    face sets no region may hold all of. A network that encloses no face is refused
+    face sets no region may hold all of; ``max_faces`` (exact only): the most a region holds.
+    A network that encloses no face is refused
     (:class:`NetworkError`): there is nothing to partition; an unknown method or triangle
     mode is a ValueError naming the ones there are."""
     if method not in REGISTRY:

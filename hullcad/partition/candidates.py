@@ -122,6 +122,11 @@ class Candidates:
         sizes = np.array([len(r) for r in regions], float)
         self.alive &= ~(held >= sizes[None, :] - 0.5).any(axis=1)
 
+    def cap(self, max_faces: int) -> None:
+        """No loop holding more than ``max_faces`` faces bounds a candidate (a single face
+        always may: every layout stays possible)."""
+        self.alive &= self.area <= max(max_faces, 1)
+
     def pool(self, domain: int) -> Pool:
         """The loops of one domain."""
         lo, hi = np.searchsorted(self.loops.domain, [domain, domain + 1])

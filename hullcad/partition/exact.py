@@ -187,9 +187,11 @@ def exact(
     time_limit: float = 30.0,
     triangles: TriangleMode = "split",
     forbid: Sequence[frozenset[int]] = (),
+    max_faces: int | None = None,
 ) -> Partition:
     """Fewest patches, with a proven lower bound (optimal when the two meet); no region holds
-    all the faces of one of the ``forbid`` sets (regions one patch cannot fit)."""
+    all the faces of one of the ``forbid`` sets (regions one patch cannot fit), nor more
+    than ``max_faces`` faces."""
     start = time.perf_counter()
     groups = domains(faces)
     n_faces = len(faces.faces)
@@ -198,6 +200,8 @@ def exact(
         dom_of_face[list(group)] = k
     cands = Candidates(faces, dom_of_face, triangles)
     cands.forbid(forbid)
+    if max_faces is not None:
+        cands.cap(max_faces)
     doms = []
     for k, group in enumerate(groups):
         members = np.array(sorted(group))

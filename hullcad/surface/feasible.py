@@ -6,7 +6,10 @@ the lowest curve and off the far side of the centre plane, :mod:`envelope`). The
 partitioner's layout is fitted region by region; the face sets that fail are forbidden (no
 candidate may hold all of them: more faces around a region that cannot be fitted do not
 make it easier) and the layout solved again, until every region fits or no region is left
-to forbid (a single face, or a method without candidates).
+to forbid (a single face, or a method without candidates). Where forbidding alone does not
+settle it (a real hull's large regions fold one after another), regions are also held to
+half the faces of the largest that failed, so that the layouts come down to regions one
+patch can fit.
 """
 
 from __future__ import annotations
@@ -20,12 +23,14 @@ from hullcad.network.graph import snapped
 from hullcad.partition import Method, Partition, TriangleMode, partition
 from hullcad.surface.adapt import FOLD_DEG, fold_deg
 from hullcad.surface.curves import SideCurves
-from hullcad.surface.envelope import Envelope, envelope
+from hullcad.surface.envelope import Envelope, envelope, far_out
 from hullcad.surface.first_fit import FirstFit, FitCache, first_fits, layout_sides
 from hullcad.tolerance import ENVELOPE_MM, MAX_PATCHES
 
 #: layouts tried at most before the last one is kept with its failures reported
-ROUNDS = 12
+ROUNDS = 20
+#: layouts that fail before the regions' size is capped too (halved at each failure)
+CAP_AFTER = 8
 #: the share of the pole budget a region's first fit may take: its seams' refit adds knots
 #: along its smooth sides (to meet the neighbours' tangent planes) within the rest
 FIRST_SHARE = 0.75
@@ -68,7 +73,7 @@ def verdicts(
     fits: list[FirstFit], tolerance: float, budget: int, box: Envelope | None = None
 ) -> list[Verdict]:
     """Per region (in order of first appearance), whether all its quads fit: within the
-    tolerance, the budget, unfolded, and inside the lines' ``box``."""
+    tolerance, the budget, unfolded, and not far out of the lines' ``box``."""
     out: dict[frozenset[int], list[FirstFit]] = {}
     for f in fits:
         out.setdefault(f.region.faces, []).append(f)
@@ -81,6 +86,7 @@ def verdicts(
         ok = (
             worst <= tolerance
             and fold <= FOLD_DEG
+            and not (box is not None and any(far_out(box, f.fitted.net) for f in group))
             and all(
                 f.fitted.net.poles.shape[0] * f.fitted.net.poles.shape[1] <= budget for f in group
             )
@@ -103,6 +109,7 @@ def fitted_layout(
     """The method's layout; with ``limits`` (exact only), solved again without the regions
     whose patches do not fit ``tolerance`` within ``budget`` poles, until all fit."""
     forbid: list[frozenset[int]] = []
+    cap: int | None = None
     base = SideCurves(snapped(faces.graph))  # the designer's curves, shared by every layout
     cache: FitCache = {}
     rounds = 0
@@ -111,7 +118,13 @@ def fitted_layout(
         rounds += 1
         t0 = time.perf_counter()
         layout = partition(
-            faces, method, time_limit=time_limit, triangles=triangles, seed=seed, forbid=forbid
+            faces,
+            method,
+            time_limit=time_limit,
+            triangles=triangles,
+            seed=seed,
+            forbid=forbid,
+            max_faces=cap,
         )
         t1 = time.perf_counter()
         if layout.patches > MAX_PATCHES:
@@ -129,3 +142,6 @@ def fitted_layout(
         if not (limits and method == "exact" and bad) or rounds >= ROUNDS:
             return FittedLayout(layout, sides, fits, found, rounds, len(forbid), solving, fitting)
         forbid += bad
+        if rounds >= CAP_AFTER:
+            half = max(len(r) for r in bad) // 2
+            cap = half if cap is None else min(cap, half)

@@ -32,7 +32,7 @@ from hullcad.surface.continuity import (
     singular_ends,
 )
 from hullcad.surface.curves import SideCurves
-from hullcad.surface.envelope import envelope
+from hullcad.surface.envelope import Envelope, envelope, far_out
 from hullcad.surface.first_fit import (
     FirstFit,
     dense_samples,
@@ -41,6 +41,7 @@ from hullcad.surface.first_fit import (
     layout_sides,
 )
 from hullcad.surface.quads import SideRef
+from hullcad.surface.rounds import Fitted
 from hullcad.tolerance import ENVELOPE_MM, G1_DEG
 
 #: near a node where the network has no tangent plane, the part of the adjacent edge
@@ -104,7 +105,8 @@ def build_patches(
     here by default) refitted along their smooth seams."""
     sides = layout_sides(partition, faces) if sides is None else sides
     slack = faces.graph.network.tolerances.from_mm(ENVELOPE_MM)
-    bounds = envelope(sides, slack).bounds
+    box = envelope(sides, slack)
+    bounds = box.bounds
     fits = first_fits(partition, faces, tolerance, sides, bounds=bounds) if fits is None else fits
     made = [(f.name, f.region, f.refs, f.quad) for f in fits]
     first = [f.fitted for f in fits]
@@ -157,6 +159,11 @@ def build_patches(
         )
         for k, quad, fitted in zip(ks, *held, strict=True):
             quads[k], refit[k] = quad, fitted
+    for k, fitted in enumerate(refit):
+        if fitted is not first[k] and _spoilt(fitted, first[k], box):
+            # the seams' conditions took the patch out of the lines' box (a real hull's
+            # skewed quad, metres out): its first fit stands, its seams not G1
+            refit[k], conditions[k] = first[k], []
     out = []
     for k, ((name, region, refs, _), fitted) in enumerate(zip(made, refit, strict=True)):
         quad = quads[k]
@@ -172,6 +179,12 @@ def build_patches(
         patch = Patch(name, region, surface, refs, quad.interior, deviation, fitted.net, quad.keys)
         out.append(replace(patch, field_deg=worst, singular=tuple(odd[k]), stopped=fitted.stopped))
     return out
+
+
+def _spoilt(fitted: Fitted, first: Fitted, box: Envelope) -> bool:
+    """Whether the seams' refit takes a patch far out of the lines' box where its first
+    fit was not."""
+    return far_out(box, fitted.net) and not far_out(box, first.net)
 
 
 def singular_nodes(patches: list[Patch], mm_per_unit: float = 1.0) -> list[dict[str, object]]:
