@@ -125,7 +125,7 @@ def conversion_figures(
         "valid": check_valid(sewn.shape),
         **shell_figures(sewn.shape, found, sides, mirror, tol.mm_per_unit),
         **_missing(patches, sewn, mirror),
-        **_shape_figures(network, patches),
+        **_shape_figures(network, patches, sides),
         "max_gap_mm": tol.to_mm(joints.max_gap),
         "g1_smooth_max_deg": round(joints.g1_smooth_max, 3),
         "g1_smooth_p95_deg": round(joints.g1_smooth_p95, 3),
@@ -151,13 +151,13 @@ def conversion_figures(
     }
 
 
-def _shape_figures(network: Network, patches: list[Patch]) -> dict[str, float]:
+def _shape_figures(network: Network, patches: list[Patch], sides: SideCurves) -> dict[str, float]:
     """How far the patches (the network's half, mirrored or not) stray from the designer's
     curves between their points, and from the lines' envelope (mm): the check's figures
-    with a network."""
+    with a network, on the conversion's own designer's curves (``sides``)."""
     mm = network.tolerances.mm_per_unit
     nets = [replace(p.net, poles=p.net.poles * mm) for p in patches]
-    return net_figures(nets, network).measures()
+    return net_figures(nets, network, sides=sides).measures()
 
 
 def _missing(patches: list[Patch], sewn: SewResult, mirror: bool) -> dict[str, Any]:

@@ -55,10 +55,12 @@ class ShapeFigures:
         return {"curve_max_mm": self.curve_max_mm, "envelope_mm": self.envelope_mm}
 
 
-def curve_samples(network: Network) -> np.ndarray:
+def curve_samples(network: Network, sides: SideCurves | None = None) -> np.ndarray:
     """Points (model units) of every polycurve's designer's spline, CURVE_SAMPLES between
-    each two of its points and the points themselves."""
-    return SideCurves(network, lean=0.0).designed_samples(CURVE_SAMPLES)
+    each two of its points and the points themselves (from the network's ``sides`` when
+    given: a conversion's, whose designer's curves are made already)."""
+    sides = SideCurves(network, lean=0.0) if sides is None else sides
+    return sides.designed_samples(CURVE_SAMPLES)
 
 
 def bspline_nets(faces: Sequence[TopoDS_Face]) -> list[SurfaceNet]:
@@ -83,12 +85,15 @@ def shape_figures(
 
 
 def net_figures(
-    nets: Sequence[SurfaceNet], network: Network, both_halves: bool = False
+    nets: Sequence[SurfaceNet],
+    network: Network,
+    both_halves: bool = False,
+    sides: SideCurves | None = None,
 ) -> ShapeFigures:
     """:func:`shape_figures` of the patches' nets (in mm): what ``convert`` grades its own
-    result by, before any file is written."""
+    result by, before any file is written (on its ``sides``)."""
     mm = network.tolerances.mm_per_unit
-    samples = curve_samples(network) * mm
+    samples = curve_samples(network, sides) * mm
     if not nets:
         return ShapeFigures(
             np.inf, np.inf, (0.0, 0.0, 0.0), np.inf, np.inf, np.inf, np.inf, np.inf, np.inf, np.inf
