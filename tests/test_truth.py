@@ -75,3 +75,27 @@ def test_measure_sees_a_surface_moved_off_the_truth() -> None:
     for way in ("true_to_shell", "shell_to_true"):
         assert abs(getattr(after, way).max - 5.0) <= before.max + 1e-6
     assert after.rms > 4.0 > 10 * before.rms
+
+
+@pytest.mark.parametrize(
+    ("shift", "side"),
+    [
+        ((0.0, 0.0, -0.005), "below"),  # 5 mm below the keel
+        ((0.0, 0.01, 0.0), "beyond"),  # 10 mm beyond the largest half-breadth
+        ((0.0, -0.01, 0.0), "across"),  # over the centre plane
+        ((0.0, 0.0, 1.0), "above"),  # a metre over the sheer
+        ((2.0, 0.0, 0.0), "fore"),  # two metres past the stem
+    ],
+)
+def test_envelope_sees_a_shell_leaving_the_lines(shift: tuple, side: str) -> None:
+    from hullcad.check.shape import net_figures
+    from hullcad.tolerance import ENVELOPE_MM
+
+    result = conversion_of("type_a")
+    mm = result.network.tolerances.mm_per_unit
+    nets = [p.net.with_poles(p.net.poles * mm) for p in result.patches]
+    assert net_figures(nets, result.network).envelope_mm <= ENVELOPE_MM
+    moved = [n.with_poles(n.poles + np.array(shift) * mm) for n in nets]
+    found = net_figures(moved, result.network)
+    assert found.envelope_mm > ENVELOPE_MM
+    assert getattr(found, f"{side}_mm") > 0.9 * np.abs(shift).max() * mm
