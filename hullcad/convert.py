@@ -252,6 +252,7 @@ def convert(
             "max_poles": max_poles,
             "layouts": fitted.rounds,
             "forbidden_regions": fitted.forbidden,
+            "max_region_faces": fitted.max_faces,
             "unfitted_regions": [
                 {
                     "faces": len(v.region),

@@ -63,6 +63,8 @@ class FittedLayout:
     #: seconds solving layouts, and fitting their regions
     partition_seconds: float = 0.0
     fit_seconds: float = 0.0
+    #: the most faces a region was let hold in the last layout (None: no cap)
+    max_faces: int | None = None
 
     @property
     def failed(self) -> list[Verdict]:
@@ -140,7 +142,9 @@ def fitted_layout(
         solving, fitting = solving + t1 - t0, fitting + time.perf_counter() - t1
         bad = [v.region for v in found if not v.ok and len(v.region) > 1]
         if not (limits and method == "exact" and bad) or rounds >= ROUNDS:
-            return FittedLayout(layout, sides, fits, found, rounds, len(forbid), solving, fitting)
+            return FittedLayout(
+                layout, sides, fits, found, rounds, len(forbid), solving, fitting, cap
+            )
         forbid += bad
         if rounds >= CAP_AFTER:
             half = max(len(r) for r in bad) // 2
