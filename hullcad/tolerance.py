@@ -33,6 +33,8 @@ KNUCKLE_DEG = 2.0
 FIT_MM = 0.5
 #: the G1 angle allowed across smooth shared sides (degrees)
 G1_DEG = 0.5
+#: shared sides must coincide within this (mm; the strict gate)
+GAP_MM = 1e-4
 #: fits aim at this share of FIT_MM, so that the check's margin is kept
 FIT_AIM = 0.4
 #: a patch is refitted along a smooth seam until it is within this of the seam's normal
@@ -94,7 +96,7 @@ class Tolerances:
     units: Unit = "M"
     point: float = 1e-6
     #: shared sides must coincide within this (strict gate of the checker)
-    gap_mm: float = 1e-4
+    gap_mm: float = GAP_MM
     #: tangent-plane angle allowed across smooth shared sides
     g1_deg: float = G1_DEG
 

@@ -22,6 +22,7 @@ from hullcad.batch import BatchError, Limits, Options, make_jobs, run_batch, run
 from hullcad.batch.isolate import run_forked
 from hullcad.batch.rows import COLUMNS, RUN_COLUMNS, exit_code, new_row
 from hullcad.batch.task import ROW_FILE
+from hullcad.tolerance import FIT_MM, G1_DEG, GAP_MM
 
 ROOT = Path(__file__).resolve().parent.parent
 FIXTURES = ROOT / "fixtures"
@@ -66,8 +67,10 @@ def test_rows_and_exit_code_on_every_fixture(local: tuple[Path, subprocess.Compl
         report = json.loads((out / "hulls" / path.stem / f"{path.stem}.report.json").read_text())
         assert row["patches"] == report["patches"] >= 1
         assert row["poles"] == sum(u * v for u, v in (p["poles"] for p in report["per_patch"]))
-        assert row["gaps"] == 0 and row["max_gap_mm"] <= 1e-4 and row["g1_smooth_max_deg"] <= 0.5
-        assert row["network_max_mm"] <= 0.5 and row["error"] is None and row["volume_m3"] is None
+        assert (
+            row["gaps"] == 0 and row["max_gap_mm"] <= GAP_MM and row["g1_smooth_max_deg"] <= G1_DEG
+        )
+        assert row["network_max_mm"] <= FIT_MM and row["error"] is None and row["volume_m3"] is None
         assert row["seconds"] > 0 and row["peak_mb"] > 0 and row["cached"] is False
         for kind, file in files_of(out, path.stem).items():
             assert file.stat().st_size > 0, kind

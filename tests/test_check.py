@@ -36,6 +36,7 @@ from hullcad.errors import HullcadError
 from hullcad.exchange import ExchangeError, faces_from_surfaces, faces_of, read_shape, write_step
 from hullcad.network import read_network
 from hullcad.surface.bspline import from_net, to_net
+from hullcad.tolerance import FIT_MM, G1_DEG, GAP_MM
 
 ROOT = Path(__file__).resolve().parents[1]
 FIXTURES = ROOT / "fixtures"
@@ -232,13 +233,13 @@ def test_own_files_are_closed_where_they_should_be(
     assert report.faces > 0
     assert report.free_edges_gaps == 0
     assert report.free_edges_open_boundary > 0
-    assert report.max_gap_mm <= 1e-4
+    assert report.max_gap_mm <= GAP_MM
     assert report.overused_edges == 0
     assert report.brepcheck_errors == 0
     assert report.tiny_edges == 0
-    assert report.network_max_mm is not None and report.network_max_mm <= 0.5
+    assert report.network_max_mm is not None and report.network_max_mm <= FIT_MM
     assert report.network_rms_mm is not None and report.network_rms_mm <= report.network_max_mm
-    assert 0.0 <= report.g1_smooth_p95_deg <= report.g1_smooth_max_deg <= 0.5
+    assert 0.0 <= report.g1_smooth_p95_deg <= report.g1_smooth_max_deg <= G1_DEG
     assert report.g1_sharp_min_deg is None or math.isfinite(report.g1_sharp_min_deg)
     assert report.passed, report.failures
 
@@ -274,7 +275,7 @@ def test_without_network_free_edges_are_open_boundary(
     assert report.free_edges_gaps == 0
     assert report.free_edges_open_boundary == reports[name, "step"].free_edges_open_boundary
     assert report.network_max_mm is None and report.network_rms_mm is None
-    assert report.max_gap_mm <= 1e-4
+    assert report.max_gap_mm <= GAP_MM
 
 
 def test_brep_is_read_in_the_network_unit(
@@ -334,7 +335,7 @@ def test_bent_patch_breaks_g1(converted: dict[str, Converted | str], tmp_path: P
     write_step(compound(faces), path, "MM")
     report = check_file(path, files.network)
     assert report.free_edges_gaps == 0  # the boundary poles were kept: still G0
-    assert report.max_gap_mm <= 1e-4
+    assert report.max_gap_mm <= GAP_MM
     assert report.g1_smooth_max_deg > 0.5
     assert not report.passed
 
@@ -361,7 +362,7 @@ def test_mirrored_closed_hull_passes_and_a_bent_starboard_patch_fails(tmp_path: 
     path = tmp_path / "bent.stp"
     write_step(compound(faces), path, "MM")
     bent_report = check_file(path, network)
-    assert bent_report.max_gap_mm <= 1e-4
+    assert bent_report.max_gap_mm <= GAP_MM
     assert bent_report.g1_smooth_max_deg > 0.5 and not bent_report.passed
 
 
@@ -397,7 +398,7 @@ def test_clean_tiling_bent_fails_on_g1_only(clean: Path, tmp_path: Path) -> None
     write_step(compound(faces), path, "MM")
     report = check_file(path)
     assert report.free_edges_gaps == 0
-    assert report.max_gap_mm <= 1e-4
+    assert report.max_gap_mm <= GAP_MM
     assert 0.5 < report.g1_smooth_max_deg < 20.0
     assert [f.split()[0] for f in report.failures] == ["g1_smooth_max_deg"]
 

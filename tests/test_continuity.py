@@ -27,7 +27,7 @@ from hullcad.partition.regions import region_of
 from hullcad.surface.bspline import from_net
 from hullcad.surface.curves import SideCurves
 from hullcad.surface.patch import Patch, build_patches
-from hullcad.tolerance import FIT_MM, G1_DEG
+from hullcad.tolerance import FIT_MM, G1_DEG, GAP_MM
 
 FIXTURES = Path(__file__).resolve().parents[1] / "fixtures"
 NETWORK_MM = FIT_MM
@@ -179,6 +179,6 @@ def test_a_fold_is_a_large_angle(series60: Built, tmp_path: Path) -> None:
     assert own.g1_smooth_max > 90.0
     for kind, path in write_patches(patches, series60.network, tmp_path).items():
         report = check_file(path, series60.network)
-        assert report.max_gap_mm <= 1e-4, kind  # still closed: the fold is at the side
+        assert report.max_gap_mm <= GAP_MM, kind  # still closed: the fold is at the side
         assert report.g1_smooth_max_deg > 90.0, kind
         assert not report.passed

@@ -17,7 +17,7 @@ from hullcad.exchange import read_names, read_shape
 from hullcad.network import read_network
 from hullcad.network.graph import snapped
 from hullcad.surface.curves import SideCurves, sample
-from hullcad.tolerance import ENVELOPE_MM, LEAN_MM
+from hullcad.tolerance import ENVELOPE_MM, FIT_MM, GAP_MM, LEAN_MM
 
 FIXTURES = Path(__file__).parent.parent / "fixtures"
 
@@ -87,10 +87,10 @@ def test_shell_is_watertight_and_valid(series60: Conversion) -> None:
     assert report["is_shell"] and report["valid"]
     assert report["shell_faces"] == report["patches"] == len(series60.patches)
     assert report["multiple_edges"] == 0
-    assert report["max_gap_mm"] < 1e-4
+    assert report["max_gap_mm"] < GAP_MM
     # the designer's points, boundary and interior, lie on the shell
-    assert report["network_max_mm"] <= 0.5
-    assert all(p["network_max_mm"] <= 0.5 for p in report["per_patch"])
+    assert report["network_max_mm"] <= FIT_MM
+    assert all(p["network_max_mm"] <= FIT_MM for p in report["per_patch"])
 
 
 def test_free_edges_lie_on_the_open_boundary(series60: Conversion) -> None:
@@ -152,8 +152,8 @@ def test_split_layout_converts(triangles: str) -> None:
     expected = 94 + (6 if triangles == "split" else 2)
     assert result.report["patches"] == expected == result.partition.patches
     assert result.report["is_shell"] and result.report["multiple_edges"] == 0
-    assert result.report["max_gap_mm"] < 1e-4
-    assert result.report["network_max_mm"] <= 0.5
+    assert result.report["max_gap_mm"] < GAP_MM
+    assert result.report["network_max_mm"] <= FIT_MM
 
 
 def test_same_input_same_geometry() -> None:

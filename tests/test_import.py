@@ -24,6 +24,7 @@ from hullcad.importer import import_files
 from hullcad.network import Network, faces_of, read_network
 from hullcad.network.offsets import read_offsets
 from hullcad.surface.curves import polycurve_spline, to_numpy
+from hullcad.tolerance import FIT_MM
 
 ROOT = Path(__file__).parent.parent
 FIXTURES = ROOT / "fixtures"
@@ -39,7 +40,7 @@ def passes_strict(network: Network, tmp_path: Path) -> None:
     for path in (iges, step):
         report = inspect_file(path, network).report("strict")
         assert report.passed, (path.name, report.failures)
-        assert report.network_max_mm is not None and report.network_max_mm <= 0.5
+        assert report.network_max_mm is not None and report.network_max_mm <= FIT_MM
 
 
 def exact(network: Network) -> list[tuple[str, bool, object]]:

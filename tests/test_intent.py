@@ -30,7 +30,7 @@ from hullcad.exchange.design import iges_design, in_child, read_design
 from hullcad.exchange.intent import HEADER, from_json
 from hullcad.intent import design_intent
 from hullcad.network import read_network
-from hullcad.tolerance import FIT_MM
+from hullcad.tolerance import FIT_MM, G1_DEG
 
 ROOT = Path(__file__).resolve().parents[1]
 FIXTURES = ROOT / "fixtures"
@@ -98,7 +98,7 @@ def test_the_demo_output_passes_the_check_alone(tmp_path: Path) -> None:
     for name in ("hull.stp", "hull.igs"):
         result = run_hullcad("check", tmp_path / name, "--json")
         assert result.returncode == 0, result.stdout[-800:]
-        assert json.loads(result.stdout)["g1_smooth_max_deg"] <= 0.5
+        assert json.loads(result.stdout)["g1_smooth_max_deg"] <= G1_DEG
 
 
 def test_the_file_says_where_it_is_sharp(type_a: Written) -> None:

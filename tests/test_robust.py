@@ -22,6 +22,7 @@ import pytest
 
 from hullcad.network.graph import build_graph
 from hullcad.network.model import Network, Polycurve
+from hullcad.tolerance import FIT_MM
 
 FIXTURES = Path(__file__).resolve().parent.parent / "fixtures"
 
@@ -296,7 +297,7 @@ def test_a_dense_keel_converts_in_bounded_memory() -> None:
     assert report["fit_stopped"] == {}
     nu, nv = report["per_patch"][0]["poles"]
     assert nu * nv <= MAX_POLES and nu < 1000
-    assert report["network_max_mm"] < 0.5
+    assert report["network_max_mm"] < FIT_MM
     assert report["gate_failures"] == []
 
 

@@ -16,7 +16,7 @@ from hullcad.network import read_network
 from hullcad.network.hcn import format_hcn, parse_hcn
 from hullcad.network.jsonio import format_json, parse_json
 from hullcad.network.model import Network
-from hullcad.tolerance import MM_PER_UNIT, unit_scale
+from hullcad.tolerance import FIT_MM, MM_PER_UNIT, unit_scale
 
 FIXTURES = Path(__file__).parent.parent / "fixtures"
 #: IGES global-section unit flag and name, and the STEP unit entity, for each unit
@@ -85,4 +85,4 @@ def test_files_declare_the_unit_and_check_scales_it(units: str, tmp_path: Path) 
         assert box.CornerMax().X() - box.CornerMin().X() == pytest.approx(span_mm, rel=1e-6)
         report = inspect_file(path, net).report("strict")
         assert report.passed, report.failures
-        assert report.network_max_mm is not None and report.network_max_mm < 0.5
+        assert report.network_max_mm is not None and report.network_max_mm < FIT_MM

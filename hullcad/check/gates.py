@@ -6,7 +6,7 @@ import json
 from dataclasses import dataclass, fields
 from typing import Any, Literal
 
-from hullcad.tolerance import ENVELOPE_MM, FIT_MM, G1_DEG, PDQ_G1_DEG, PDQ_GAP_MM, Tolerances
+from hullcad.tolerance import ENVELOPE_MM, FIT_MM, G1_DEG, GAP_MM, PDQ_G1_DEG, PDQ_GAP_MM
 
 Gate = Literal["strict", "pdq"]
 
@@ -15,7 +15,7 @@ Gate = Literal["strict", "pdq"]
 #: design intent in the file; or absent from the values graded) is not graded
 GATES: dict[str, tuple[tuple[str, str, float], ...]] = {
     "strict": (
-        ("max_gap_mm", "<=", Tolerances.gap_mm),
+        ("max_gap_mm", "<=", GAP_MM),
         ("g1_smooth_max_deg", "<=", G1_DEG),
         ("free_edges_gaps", "==", 0),
         ("overused_edges", "==", 0),
