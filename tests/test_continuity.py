@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import conversion_of
 from gridnet import GridSpec, grid_network
 
 from hullcad.check.gates import CheckReport
@@ -144,10 +145,9 @@ def test_convert_reports_the_singular_nodes() -> None:
     # the report names them, in mm: Series 60's two are on the centre plane at the AP and
     # the FP, where the profile meets the end stations; the patches turn to each other
     # only near them (within a short reach of the node)
-    from hullcad.convert import convert
-
-    network = read_network(FIXTURES / "series60_cb070.hcn")
-    nodes = convert(network).report["g1_singular_nodes"]
+    result = conversion_of("series60_cb070")
+    network = result.network
+    nodes = result.report["g1_singular_nodes"]
     low, high = network.bbox()
     ends = {round(network.tolerances.to_mm(x)) for x in (low[0], high[0])}
     assert len(nodes) == 2

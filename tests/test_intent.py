@@ -255,7 +255,7 @@ def test_a_reader_crash_costs_a_child_process_not_the_check(
 
 def test_faces_are_named_after_their_curves(tmp_path: Path) -> None:
     network = read_network(FIXTURES / "type_a.hcn")
-    plain = convert(network)
+    plain = conversion_of("type_a")
     assert sorted(plain.names) == [
         "CH1-KN1-TRANSOM-STEM",
         "KEEL-CH1-TRANSOM-STEM",
@@ -274,7 +274,7 @@ def test_faces_are_named_after_their_curves(tmp_path: Path) -> None:
 
 
 def test_single_patch_iges_names_are_the_same_every_run(tmp_path: Path) -> None:
-    conversion = convert(read_network(FIXTURES / "wigley.hcn"))
+    conversion = conversion_of("wigley")
     seen = set()
     for k in range(5):
         path = tmp_path / f"wigley_{k}.igs"
