@@ -223,7 +223,10 @@ def test_iges_and_step_curves_named_from_their_planes(kind: str, tmp_path: Path)
     assert len(faces_of(network).faces) == 96
 
 
-@pytest.mark.skipif(not PUBLIC.is_dir(), reason="public hullmod IGES files not in /work/public")
+@pytest.mark.skipif(
+    not all(f.is_file() for f in [*HULLMOD, HULLMOD_DECK]),
+    reason="public hullmod IGES files not in /work/public-data/hullmod",
+)
 def test_public_orca3d_sections(tmp_path: Path) -> None:
     """pprebeg/hullmod's IGES section curves (Orca3D, in Rhino) with its centreline and deck
     line: 31 stations, names and layers from the file, the deck's and centreline's bow ends

@@ -4,8 +4,9 @@ Below the lowest curve, beyond the largest half-breadth, across the centre plane
 hull, above the highest curve, aft or forward of the curves' ends: a patch that goes there
 is not the designer's hull. The fit keeps every interior pole at or above the lowest curve,
 within the largest half-breadth and, for a half hull, off the far side of the centre plane,
-so the patch (in its poles' convex hull) does too; a patch that leaves the rest of the box
-(by more than ENVELOPE_ENDS_SHARE of it) is not one region's patch (:mod:`feasible`).
+so the patch (in its poles' convex hull) does too; and below the highest curve and within
+the curves' ends, each but for a margin (ENVELOPE_ENDS_SHARE of the box: a patch may round a
+stem a little). A patch past that margin is not one region's patch (:mod:`feasible`).
 """
 
 from __future__ import annotations
@@ -42,33 +43,47 @@ class Envelope:
 
     @property
     def bounds(self) -> Bounds:
-        """Where a pole may be: x free; y within the largest half-breadth (and at or above 0
+        """Where a pole may be: x within the curves' ends and z at most the highest curve,
+        each with the ends' margin; y within the largest half-breadth (and at or above 0
         for a half hull); z at or above the lowest curve."""
-        return ((None, None), (0.0 if self.half else None, self.widest), (self.lowest, None))
+        m = self.ends_margin
+        return (
+            (self.aft - m, self.fore + m),
+            (0.0 if self.half else None, self.widest),
+            (self.lowest, self.highest + m),
+        )
 
     def left_by(self, net: SurfaceNet) -> float:
-        """How far a patch leaves the box (0 inside)."""
+        """How far a patch leaves the box (0 inside; beyond the top and the ends, past their
+        margin)."""
         p = net.sweep()
-        ends = max(
-            float(p[:, 2].max()) - self.highest,
-            self.aft - float(p[:, 0].min()),
-            float(p[:, 0].max()) - self.fore,
-        )
         out = max(
             self.lowest - float(p[:, 2].min()),
             float(p[:, 1].max()) - self.widest,
-            ends - self.ends_margin,
+            self._past_ends(p),
             0.0,
         )
         if self.half:
             out = max(out, -float(p[:, 1].min()))
         return out
 
+    def _past_ends(self, p: np.ndarray) -> float:
+        """How far points go above the highest curve or beyond the curves' ends, past the
+        margin (may be negative)."""
+        ends = max(
+            float(p[:, 2].max()) - self.highest,
+            self.aft - float(p[:, 0].min()),
+            float(p[:, 0].max()) - self.fore,
+        )
+        return ends - self.ends_margin
+
 
 def far_out(box: Envelope, net: SurfaceNet) -> bool:
-    """Whether a patch leaves the box by more than its slack and its ends' margin: not a
-    patch of the hull (a folded fit metres out), whatever its distances to the curves."""
-    return box.left_by(net) > box.slack + box.ends_margin
+    """Whether a patch goes above the highest curve or beyond the curves' ends by more than
+    the margin (and the slack): not a patch of the hull (a folded fit metres out, a bulge
+    over the deck), whatever its distances to the curves. (Below, beyond and across, the
+    fit's pole bounds keep it in.)"""
+    return box._past_ends(net.sweep()) > box.slack
 
 
 def envelope(sides: SideCurves, slack: float) -> Envelope:

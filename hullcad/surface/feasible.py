@@ -28,9 +28,9 @@ from hullcad.surface.first_fit import FirstFit, FitCache, first_fits, layout_sid
 from hullcad.tolerance import ENVELOPE_MM, MAX_PATCHES
 
 #: layouts tried at most before the last one is kept with its failures reported
-ROUNDS = 20
+ROUNDS = 24
 #: layouts that fail before the regions' size is capped too (halved at each failure)
-CAP_AFTER = 8
+CAP_AFTER = 10
 #: the share of the pole budget a region's first fit may take: its seams' refit adds knots
 #: along its smooth sides (to meet the neighbours' tangent planes) within the rest
 FIRST_SHARE = 0.75
