@@ -16,8 +16,6 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from OCP.BRepGProp import BRepGProp
-from OCP.GProp import GProp_GProps
 
 from hullcad.atomic import write_text
 from hullcad.check.self_check import closed_figures, conversion_figures, self_failures
@@ -36,19 +34,18 @@ from hullcad.exchange import (
     write_iges,
     write_step,
 )
-from hullcad.exchange.shell import faces_of as faces_of_shape
+from hullcad.exchange.topology import area_and_centre, shape_faces
 from hullcad.finite import dumps, finite
 from hullcad.intent import design_intent
 from hullcad.network import Faces, Network, faces_of
 from hullcad.partition import Method, Partition, TriangleMode
 from hullcad.partition.names import numbered
-from hullcad.surface.adapt import MAX_POLES
 from hullcad.surface.curves import SideCurves
 from hullcad.surface.feasible import fitted_layout
 from hullcad.surface.fit import FitBudgetError
 from hullcad.surface.patch import Patch, build_patches
 from hullcad.threads import one_blas_thread
-from hullcad.tolerance import FIT_AIM, FIT_MM
+from hullcad.tolerance import FIT_AIM, FIT_MM, REGION_POLES, TIME_LIMIT_S
 from hullcad.tolerance import sewing_tolerance as sew_rule
 
 #: the stages :func:`convert` reports, in order
@@ -105,7 +102,7 @@ class Conversion:
     def names(self) -> list[str]:
         """Face names in the order of :attr:`shape`'s faces (starboard ones end ``_stbd``),
         each unique: faces of one name (caps) are numbered in the order of their centres."""
-        return distinct(self._plain_names(), faces_of_shape(self.shape))
+        return distinct(self._plain_names(), shape_faces(self.shape))
 
     @property
     def groups(self) -> list[str]:
@@ -143,9 +140,7 @@ def distinct(names: list[str], faces: list[Any]) -> list[str]:
 
 def _centre_key(face: Any) -> tuple[float, float, float]:
     """A face's centre of area, rounded (x, z, y), for a fixed order of equal names."""
-    props = GProp_GProps()
-    BRepGProp.SurfaceProperties_s(face, props)
-    x, y, z = props.CentreOfMass().Coord()
+    x, y, z = area_and_centre(face)[1]
     return round(x, 6), round(z, 6), round(y, 6)
 
 
@@ -160,14 +155,14 @@ def convert(
     network: Network,
     method: Method = "exact",
     *,
-    time_limit: float = 30.0,
+    time_limit: float = TIME_LIMIT_S,
     triangles: TriangleMode = "split",
     seed: int | None = None,
     mirror: bool = False,
     close: bool = False,
     stage: Callable[[str], None] = lambda name: None,
     fit_tol_mm: float = FIT_MM,
-    max_poles: int = MAX_POLES,
+    max_poles: int = REGION_POLES,
     fit_limits: bool = True,
 ) -> Conversion:
     """Network to sewn shell (closed into a solid with ``close``); ``stage`` is told each
@@ -216,11 +211,11 @@ def convert(
     sew_tol = sewing_tolerance(network)
 
     def sew_all() -> tuple[SewResult, SewResult]:
-        shape_faces = faces_from_surfaces([p.surface for p in patches], sew_tol)
-        half = sew(shape_faces, sew_tol)
+        port = faces_from_surfaces([p.surface for p in patches], sew_tol)
+        half = sew(port, sew_tol)
         if not mirror:
             return half, half
-        both = shape_faces + faces_from_surfaces_mirrored(shape_faces)
+        both = port + faces_from_surfaces_mirrored(port)
         return half, sew(both, sew_tol)
 
     half, sewn = timed("sew", sew_all)
@@ -271,14 +266,12 @@ def convert(
     }
     report = finite(report)  # a figure that could not be measured is null, not Infinity
     report["gate"] = GATE
-    report["gate_failures"] = self_failures(report, GATE)
+    report["gate_failures"] = self_failures(report, GATE, network.tolerances)
     return Conversion(network, found, layout, patches, sewn, report, mirror, closed, sides)
 
 
 def faces_from_surfaces_mirrored(faces: list[Any]) -> list[Any]:
     """The starboard half: each port face mirrored in y = 0."""
-    from hullcad.exchange.shell import faces_of as shape_faces
-
     return [f for face in faces for f in shape_faces(mirror_y(face))]
 
 

@@ -16,6 +16,8 @@ from pathlib import Path
 from hullcad.errors import HullcadError
 
 NETWORK_FORMATS = {".hcn": "hcn", ".json": "JSON"}
+#: the suffixes of network files
+NETWORK_SUFFIXES = tuple(NETWORK_FORMATS)
 SHAPE_FORMATS = {
     ".igs": "IGES",
     ".iges": "IGES",

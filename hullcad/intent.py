@@ -15,7 +15,7 @@ import numpy as np
 from OCP.BRepAdaptor import BRepAdaptor_Curve
 
 from hullcad.exchange.intent import Intent, Kind, Stretch, rounded
-from hullcad.exchange.shell import edge_uses
+from hullcad.exchange.topology import edge_uses
 from hullcad.network import Faces
 from hullcad.network.graph import snapped
 from hullcad.surface.continuity import Seam, find_seams, is_sharp

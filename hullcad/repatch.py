@@ -15,9 +15,9 @@ import numpy as np
 
 from hullcad.convert import Conversion, convert
 from hullcad.exchange.hull import HullSurface, hull_of, poles_of
-from hullcad.exchange.shell import faces_of
-from hullcad.slicing import KNUCKLE_DEG, Planes, slice_hull
-from hullcad.tolerance import MM_PER_UNIT
+from hullcad.exchange.topology import shape_faces
+from hullcad.slicing import Planes, slice_hull
+from hullcad.tolerance import MM_PER_UNIT, SLICE_KNUCKLE_DEG
 
 #: points measured per direction are about this far apart, as a fraction of the length
 SAMPLE_RELATIVE = 4e-3
@@ -38,7 +38,7 @@ def distances(a: HullSurface, b: HullSurface, spacing: float) -> np.ndarray:
 
 
 def repatch(
-    hull: HullSurface, planes: Planes, knuckle_deg: float = KNUCKLE_DEG, **options: Any
+    hull: HullSurface, planes: Planes, knuckle_deg: float = SLICE_KNUCKLE_DEG, **options: Any
 ) -> Repatched:
     """Slice ``hull`` at ``planes``, convert the lines plan, measure the result against it."""
     network = slice_hull(hull, planes, knuckle_deg)
@@ -48,7 +48,7 @@ def repatch(
     mm = MM_PER_UNIT[hull.units]
     to_in = distances(out, hull, spacing) * mm
     to_out = distances(hull, out, spacing) * mm
-    faces_out = len(faces_of(conversion.sewn.shape))
+    faces_out = len(shape_faces(conversion.sewn.shape))
     report = {
         "faces_in": hull.faces_in,
         "poles_in": hull.poles_in,

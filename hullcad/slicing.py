@@ -6,10 +6,11 @@ free boundary as ``PROFILE`` (in the centre plane), ``SHEER``, ``TRANSOM``, ``ST
 ``EDGE`` pieces; its knuckle lines (faces meeting at more than ``knuckle_deg``) as chines.
 Every crossing is one point, found on the OCCT curves, tagged on both curves.
 
-Points along a curve (the rule): a chord between consecutive points is within
-``CHORD_RELATIVE`` x the hull's length of the curve and turns by at most ``ANGLE_DEG`` from
-the next (``GCPnts_TangentialDeflection``); every crossing, end and knuckle is a point;
-samples closer than ``GAP_RELATIVE`` x the length to a crossing along the curve are dropped.
+Points along a curve (the rule, its figures in :mod:`hullcad.tolerance`): a chord between
+consecutive points is within ``SLICE_CHORD_SHARE`` x the hull's length of the curve and turns
+by at most ``SAMPLE_TURN_DEG`` from the next (``GCPnts_TangentialDeflection``); every crossing,
+end and knuckle is a point; samples closer than ``SLICE_GAP_SHARE`` x the length to a
+crossing along the curve are dropped.
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from hullcad.errors import HullcadError
-from hullcad.exchange.hull import SEW_RELATIVE, HullSurface
+from hullcad.exchange.hull import HullSurface
 from hullcad.exchange.sections import AXES, Cutter, Trace, edge_runs, trace_of
 from hullcad.network.crossings import closest_on_polyline
 from hullcad.network.model import Network
@@ -33,17 +34,15 @@ from hullcad.network.slice import (
     loop_start,
     turning_angles,
 )
+from hullcad.tolerance import (
+    DEFAULT_RELATIVE_TOLERANCE,
+    HULL_SEW_SHARE,
+    SAMPLE_TURN_DEG,
+    SLICE_CHORD_SHARE,
+    SLICE_GAP_SHARE,
+    SLICE_KNUCKLE_DEG,
+)
 
-#: chord height allowed between consecutive points, as a fraction of the hull's length
-CHORD_RELATIVE = 5e-5
-#: turning allowed between consecutive chords (degrees)
-ANGLE_DEG = 5.0
-#: samples this close (fraction of the length, along the curve) to a crossing are dropped
-GAP_RELATIVE = 5e-4
-#: the network's TOLERANCE, as a fraction of the bounding-box diagonal
-TOLERANCE_RELATIVE = 1e-6
-#: faces meeting at more than this make a knuckle line (degrees)
-KNUCKLE_DEG = 10.0
 #: (family, axis) of the cuts, in the order their crossings are found
 CUTS = (("ST", 0), ("WL", 2), ("BT", 1))
 
@@ -81,14 +80,16 @@ def even_planes(hull: HullSurface, stations: int, waterlines: int, buttocks: int
     )
 
 
-def slice_hull(hull: HullSurface, planes: Planes, knuckle_deg: float = KNUCKLE_DEG) -> Network:
+def slice_hull(
+    hull: HullSurface, planes: Planes, knuckle_deg: float = SLICE_KNUCKLE_DEG
+) -> Network:
     """The lines plan of ``hull``: cuts at ``planes``, boundary, knuckle lines, crossings."""
     low, high = hull.bounds
     length = max(hull.length, 1e-300)
     diagonal = hull.diagonal
-    sew_tol = hull.sewing or SEW_RELATIVE * diagonal
-    chord = CHORD_RELATIVE * length
-    angle = np.radians(ANGLE_DEG)
+    sew_tol = hull.sewing or HULL_SEW_SHARE * diagonal
+    chord = SLICE_CHORD_SHARE * length
+    angle = np.radians(SAMPLE_TURN_DEG)
     for family, _ in CUTS:
         for c in planes.of(family):
             if not np.isfinite(c):
@@ -123,7 +124,7 @@ def slice_hull(hull: HullSurface, planes: Planes, knuckle_deg: float = KNUCKLE_D
                 trace = trace_of(run, "cut", angle, chord, axis, c)
                 if _on_edges(trace.points, boundary_points, sew_tol):
                     continue  # the plane runs along an edge already taken
-                if _sliver(trace.points, traces[:edges], GAP_RELATIVE * length):
+                if _sliver(trace.points, traces[:edges], SLICE_GAP_SHARE * length):
                     continue  # the plane grazes an edge: a sliver, not a line of the plan
                 lines.append(Line(family, trace.points, number=number))
                 traces.append(trace)
@@ -133,15 +134,15 @@ def slice_hull(hull: HullSurface, planes: Planes, knuckle_deg: float = KNUCKLE_D
     return lines_plan(
         lines,
         meetings,
-        tolerance=TOLERANCE_RELATIVE * diagonal,
-        gap=GAP_RELATIVE * length,
+        tolerance=DEFAULT_RELATIVE_TOLERANCE * diagonal,
+        gap=SLICE_GAP_SHARE * length,
         units=hull.units,
         source=hull.source,
     )
 
 
 def _runs(hull: HullSurface, kind: str) -> list:
-    return edge_runs(hull.shape, kind, 0.0, hull.sewing or SEW_RELATIVE * hull.diagonal)
+    return edge_runs(hull.shape, kind, 0.0, hull.sewing or HULL_SEW_SHARE * hull.diagonal)
 
 
 def _sub(trace: Trace, a: int, b: int) -> Trace:

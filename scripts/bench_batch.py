@@ -29,7 +29,7 @@ import numpy as np
 from benchout import print_table, save
 from make_series import write_series
 
-from hullcad.batch import Options, make_jobs
+from hullcad.batch import HullOptions, make_jobs
 from hullcad.batch.isolate import run_forked
 from hullcad.batch.jobs import Job
 from hullcad.batch.run import client, on_dask, serially
@@ -141,7 +141,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         runs = []
         for workers in (None, 1, 2):
             out = Path(tmp) / f"out-{workers or 'serial'}"
-            jobs = make_jobs(inputs, out, Options())
+            jobs = make_jobs(inputs, out, HullOptions())
             runs.append(timed_run(jobs, workers))
             print(runs[-1]["run"], "done", file=sys.stderr)
     serial = runs[0]["hulls_per_min"]

@@ -20,7 +20,7 @@ from benchout import save
 from rich.console import Console
 from rich.table import Table
 
-from hullcad.check.shell import check_file
+from hullcad.check.file_check import check_file
 from hullcad.convert import convert, write
 from hullcad.errors import HullcadError
 from hullcad.network import Network, read_network

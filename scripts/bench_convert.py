@@ -27,11 +27,11 @@ from benchout import print_table, save
 from threadpoolctl import threadpool_info
 
 from hullcad.check.cuts import parametric_cuts
+from hullcad.check.file_check import read_mm
 from hullcad.check.lines import cuts_of, fairness, plan_levels
-from hullcad.check.shell import read_mm
 from hullcad.check.truth import NetsSurface, ParametricSurface, measure
 from hullcad.convert import STAGES, convert, write
-from hullcad.exchange import faces_of
+from hullcad.exchange.topology import shape_faces
 from hullcad.hulls import HULL_NAMES, hull
 from hullcad.network import Network, read_network
 
@@ -51,7 +51,7 @@ def truth_figures(name: str, network: Network, shell: Path) -> dict[str, object]
     if name not in HULL_NAMES:
         return {}
     mm = network.tolerances.mm_per_unit
-    ours = NetsSurface.of_faces(faces_of(read_mm(shell, network)))
+    ours = NetsSurface.of_faces(shape_faces(read_mm(shell, network)))
     truth = ParametricSurface(hull(name).surface, mm)
     d = measure(ours, truth, SAMPLES)
     levels = plan_levels(ours.nets, network, mm)

@@ -19,12 +19,13 @@ from pathlib import Path
 import numpy as np
 from benchout import print_table, save
 
-from hullcad.check.shell import read_mm
+from hullcad.check.file_check import read_mm
 from hullcad.check.trimmed import ModelSurface
 from hullcad.check.truth import NetsSurface, measure
 from hullcad.convert import convert, write
-from hullcad.exchange import faces_of, read_shape
+from hullcad.exchange import read_shape
 from hullcad.exchange.loft import loft_stations, station_span
+from hullcad.exchange.topology import shape_faces
 from hullcad.network import read_network
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -40,14 +41,14 @@ SAMPLES = 20_000
 def bench(name: str, surface: Path, plan: Path) -> dict[str, object]:
     network = read_network(plan)
     mm = network.tolerances.mm_per_unit
-    truth = ModelSurface(faces_of(read_shape(surface, "MM")))
+    truth = ModelSurface(shape_faces(read_shape(surface, "MM")))
     t0 = time.perf_counter()
     result = convert(network)
     seconds = time.perf_counter() - t0
     with tempfile.TemporaryDirectory() as tmp:
         write(result, step=Path(tmp) / "h.stp")
-        ours = NetsSurface.of_faces(faces_of(read_mm(Path(tmp) / "h.stp", network)))
-    loft = NetsSurface.of_faces(faces_of(loft_stations(network)), mm)
+        ours = NetsSurface.of_faces(shape_faces(read_mm(Path(tmp) / "h.stp", network)))
+    loft = NetsSurface.of_faces(shape_faces(loft_stations(network)), mm)
     lo, hi = (x * mm for x in station_span(network))
 
     def span(points: np.ndarray) -> np.ndarray:

@@ -25,10 +25,11 @@ ROOT = Path(__file__).resolve().parent.parent
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-from hullcad.exchange.hull import SEW_RELATIVE, load_hull  # noqa: E402
+from hullcad.exchange.hull import load_hull  # noqa: E402
 from hullcad.network import faces_of  # noqa: E402
 from hullcad.network.intersect import find_intersections  # noqa: E402
 from hullcad.slicing import even_planes, slice_hull  # noqa: E402
+from hullcad.tolerance import HULL_SEW_SHARE  # noqa: E402
 
 STATIONS = (5, 11, 21, 41, 61)
 WATERLINES = (3, 7, 15)
@@ -136,7 +137,7 @@ def main() -> None:
         for name, path in paths.items():
             if not wanted(name):
                 continue
-            hull = load_hull(path, sew_relative=SEW.get(name, SEW_RELATIVE))
+            hull = load_hull(path, sew_relative=SEW.get(name, HULL_SEW_SHARE))
             for s, w, b in combos:
                 row = {"hull": name, **one(hull, s, w, b, args.convert)}
                 print(row, flush=True)

@@ -3,6 +3,7 @@ asks for it (conversions are deterministic, and tests do not change their result
 
 from __future__ import annotations
 
+import inspect
 import subprocess
 import sys
 from functools import cache
@@ -16,10 +17,24 @@ ROOT = Path(__file__).resolve().parents[1]
 FIXTURES = ROOT / "fixtures"
 
 
-@cache
+#: convert's keyword defaults: an option given at its default is the same conversion
+_DEFAULTS = {
+    name: p.default
+    for name, p in inspect.signature(convert).parameters.items()
+    if p.default is not inspect.Parameter.empty
+}
+
+
 def conversion_of(name: str, **options: Any) -> Conversion:
-    """``fixtures/NAME.hcn`` converted with ``options`` (cached for the session)."""
-    return convert(read_network(FIXTURES / f"{name}.hcn"), **options)
+    """``fixtures/NAME.hcn`` converted with ``options`` (cached for the session; options
+    given at their defaults are left out of the key, so they share one conversion)."""
+    given = {k: v for k, v in options.items() if k not in _DEFAULTS or _DEFAULTS[k] != v}
+    return _conversion(name, tuple(sorted(given.items())))
+
+
+@cache
+def _conversion(name: str, options: tuple[tuple[str, Any], ...]) -> Conversion:
+    return convert(read_network(FIXTURES / f"{name}.hcn"), **dict(options))
 
 
 def run_hullcad(

@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 from conftest import run_hullcad
 
-from hullcad.batch import BatchError, Limits, Options, make_jobs, run_batch, run_task
+from hullcad.batch import BatchError, HullOptions, Limits, make_jobs, run_batch, run_task
 from hullcad.batch.isolate import run_forked
 from hullcad.batch.rows import COLUMNS, RUN_COLUMNS, exit_code, new_row
 from hullcad.batch.task import ROW_FILE
@@ -78,7 +78,7 @@ def test_rows_and_exit_code_on_every_fixture(local: tuple[Path, subprocess.Compl
     assert corrupt["status"] == "unreadable" and corrupt["patches"] is None
     assert corrupt["error"] == f"{CORRUPT}:7: polycurve A: x coordinate 'nan' is not finite"
     assert result.stderr.strip().splitlines() == [f"hullcad: {corrupt['error']}"]
-    assert failing["status"] == "failed" and failing["g1_smooth_max_deg"] > 0.5
+    assert failing["status"] == "failed" and failing["g1_smooth_max_deg"] > G1_DEG
     assert failing["error"].startswith("STEP: g1_smooth_max_deg = ")
     assert "IGES: g1_smooth_max_deg = " in failing["error"]
     assert written["counts"] == {"passed": len(fixtures), "failed": 1, "unreadable": 1}
@@ -249,7 +249,7 @@ def test_a_hull_past_its_limits_is_reported_and_the_others_go_on(tmp_path: Path)
         f"{FIXTURES / 'type_a_plus.hcn'},,{limit:.0f}\n"
     )
     out = tmp_path / "out"
-    jobs = make_jobs([manifest], out, Options(plots=False))
+    jobs = make_jobs([manifest], out, HullOptions(plots=False))
     result = run_batch(jobs, out, serial=True, progress=False)
     first, slow, big = result.rows
     assert first["status"] == "passed"
@@ -294,7 +294,7 @@ def test_keys_follow_content_and_options(tmp_path: Path) -> None:
     net.write_bytes(TINY[0].read_bytes())
     key = make_jobs([net], tmp_path)[0].key
     assert make_jobs([net], tmp_path)[0].key == key
-    assert make_jobs([net], tmp_path, Options(close=True))[0].key != key
+    assert make_jobs([net], tmp_path, HullOptions(close=True))[0].key != key
     net.write_bytes(TINY[0].read_bytes() + b"# edited\n")
     assert make_jobs([net], tmp_path)[0].key != key
 
@@ -305,7 +305,7 @@ def test_an_edited_hull_is_converted_again(tmp_path: Path) -> None:
     for path in TINY[:2]:
         (inputs / path.name).write_bytes(path.read_bytes())
     out = tmp_path / "out"
-    options = Options(check=False, plots=False)
+    options = HullOptions(check=False, plots=False)
     first = run_batch(make_jobs([inputs], out, options), out, serial=True, progress=False)
     assert [r["status"] for r in first.rows] == ["converted", "converted"]
     assert first.exit_code == 0
@@ -323,10 +323,10 @@ def test_manifests_set_options_per_hull(tmp_path: Path) -> None:
     ]
     manifest = tmp_path / "hulls.json"
     manifest.write_text(json.dumps({"hulls": data}))
-    jobs = make_jobs([manifest], tmp_path / "out", Options(gate="pdq"))
+    jobs = make_jobs([manifest], tmp_path / "out", HullOptions(gate="pdq"))
     assert [Path(j.path) for j in jobs] == TINY[:2]
-    assert jobs[0].options == Options(close=True, method="split", gate="pdq")
-    assert jobs[1].options == Options(gate="pdq")
+    assert jobs[0].options == HullOptions(close=True, method="split", gate="pdq")
+    assert jobs[1].options == HullOptions(gate="pdq")
     (tmp_path / "list.csv").write_text(f"input,close\n{TINY[0]},yes\n{TINY[0]},yes\n")
     assert len(make_jobs([tmp_path / "list.csv"], tmp_path)) == 1  # the same hull once
 

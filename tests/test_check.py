@@ -29,14 +29,15 @@ from OCP.gp import gp_Pnt, gp_Trsf, gp_Vec
 from OCP.TopAbs import TopAbs_REVERSED
 from OCP.TopoDS import TopoDS_Compound, TopoDS_Face, TopoDS_Shape
 
+from hullcad.check.file_check import check_file, inspect_file
 from hullcad.check.gates import FIELDS, GATES, CheckReport, gate_failures
-from hullcad.check.shell import check_file, inspect_file
-from hullcad.convert import convert, write
+from hullcad.convert import write
 from hullcad.errors import HullcadError
-from hullcad.exchange import ExchangeError, faces_from_surfaces, faces_of, read_shape, write_step
+from hullcad.exchange import ExchangeError, faces_from_surfaces, read_shape, write_step
+from hullcad.exchange.topology import shape_faces
 from hullcad.network import read_network
 from hullcad.surface.bspline import from_net, to_net
-from hullcad.tolerance import FIT_MM, G1_DEG, GAP_MM
+from hullcad.tolerance import FIT_MM, G1_DEG, GAP_MM, SHARP_DEG, Tolerances
 
 ROOT = Path(__file__).resolve().parents[1]
 FIXTURES = ROOT / "fixtures"
@@ -106,7 +107,7 @@ def compound(faces: list[TopoDS_Shape]) -> TopoDS_Compound:
 
 def read_faces(path: Path) -> list[TopoDS_Face]:
     """The faces of a file, in mm."""
-    return faces_of(read_shape(path, "MM"))
+    return shape_faces(read_shape(path, "MM"))
 
 
 def middle(face: TopoDS_Face) -> tuple[BRepAdaptor_Surface, float, float]:
@@ -214,6 +215,14 @@ def test_gate_failures_name_the_criteria() -> None:
     with pytest.raises(ValueError, match="gate"):
         gate_failures(values, "lenient")
     assert set(GATES) == {"strict", "pdq"}
+    # the limits are those of the Tolerances given: a looser gap and angle pass, a
+    # tighter pdq gap fails
+    loose = Tolerances(gap_mm=0.01, g1_deg=2.5)
+    assert gate_failures(values, "strict", loose) == []
+    assert [f.split()[0] for f in gate_failures(values, "pdq", Tolerances(pdq_gap_mm=1e-3))] == [
+        "max_gap_mm",
+        "tiny_edges",
+    ]
 
 
 # ------------------------------------------------------------------------------------------
@@ -336,7 +345,7 @@ def test_bent_patch_breaks_g1(converted: dict[str, Converted | str], tmp_path: P
     report = check_file(path, files.network)
     assert report.free_edges_gaps == 0  # the boundary poles were kept: still G0
     assert report.max_gap_mm <= GAP_MM
-    assert report.g1_smooth_max_deg > 0.5
+    assert report.g1_smooth_max_deg > G1_DEG
     assert not report.passed
 
 
@@ -346,7 +355,7 @@ def test_mirrored_closed_hull_passes_and_a_bent_starboard_patch_fails(tmp_path: 
     # still judged smooth where the network's mirror image says so
     network = read_network(FIXTURES / "series60_cb070.hcn")
     step = tmp_path / "both.stp"
-    write(convert(network, mirror=True, close=True), step=step)
+    write(conversion_of("series60_cb070", mirror=True, close=True), step=step)
     report = check_file(step, network)
     assert report.passed, report.failures
     assert report.free_edges_open_boundary == 0 == report.free_edges_gaps
@@ -363,7 +372,7 @@ def test_mirrored_closed_hull_passes_and_a_bent_starboard_patch_fails(tmp_path: 
     write_step(compound(faces), path, "MM")
     bent_report = check_file(path, network)
     assert bent_report.max_gap_mm <= GAP_MM
-    assert bent_report.g1_smooth_max_deg > 0.5 and not bent_report.passed
+    assert bent_report.g1_smooth_max_deg > G1_DEG and not bent_report.passed
 
 
 def test_truncated_file_is_an_exchange_error(converted: dict[str, Converted | str], tmp_path: Path):
@@ -399,7 +408,7 @@ def test_clean_tiling_bent_fails_on_g1_only(clean: Path, tmp_path: Path) -> None
     report = check_file(path)
     assert report.free_edges_gaps == 0
     assert report.max_gap_mm <= GAP_MM
-    assert 0.5 < report.g1_smooth_max_deg < 20.0
+    assert G1_DEG < report.g1_smooth_max_deg < SHARP_DEG
     assert [f.split()[0] for f in report.failures] == ["g1_smooth_max_deg"]
 
 
@@ -495,8 +504,8 @@ def test_network_distances_on_a_trimmed_face() -> None:
     inside = np.array([surface.Value(0.25 * (u0 + u1), 0.5 * (v0 + v1)).Coord()])
     beyond = np.array([surface.Value(u1, 0.5 * (v0 + v1)).Coord()])  # at x = 1000 mm
     points = np.vstack([inside, beyond])
-    on_whole, _ = network_distances([whole], points)
-    on_half, _ = network_distances([half], points)
+    on_whole = network_distances([whole], points).distance
+    on_half = network_distances([half], points).distance
     assert np.allclose(on_whole, 0.0, atol=1e-6)
     assert on_half[0] == pytest.approx(0.0, abs=1e-6)
     edge = np.array(surface.Value(0.5 * (u0 + u1), 0.5 * (v0 + v1)).Coord())
@@ -522,7 +531,8 @@ def test_network_distances_on_a_rational_surface() -> None:
     angles = np.linspace(0.1, 1.4, 7)
     on = np.column_stack([1000 * np.cos(angles), 1000 * np.sin(angles), np.full(7, 250.0)])
     off = on * np.array([1.001, 1.001, 1.0])  # 1 mm outside
-    distances, touched = network_distances([face], np.vstack([on, off]))
+    nearest = network_distances([face], np.vstack([on, off]))
+    distances, touched = nearest.distance, nearest.touched
     assert np.allclose(distances[:7], 0.0, atol=1e-6)
     assert np.allclose(distances[7:], 1.0, atol=1e-6)
     assert touched.all()

@@ -28,20 +28,19 @@ from OCP.TopAbs import TopAbs_FACE, TopAbs_REVERSED, TopAbs_SOLID
 from OCP.TopExp import TopExp_Explorer
 from OCP.TopoDS import TopoDS, TopoDS_Shape
 
+from hullcad.check.file_check import Inspection, inspect_file
 from hullcad.check.gates import gate_failures
-from hullcad.check.shell import Inspection, inspect_file
 from hullcad.convert import Conversion, convert, sewing_tolerance, write
 from hullcad.exchange import (
     CloseError,
     check_valid,
     close_shell,
-    faces_of,
-    free_edges,
     read_names,
     read_shape,
     sew,
     shell_volume,
 )
+from hullcad.exchange.topology import free_edges, shape_faces
 from hullcad.hulls.library import WIGLEY_B, WIGLEY_L, WIGLEY_T
 from hullcad.network import Network, Polycurve, read_network, write_network
 from hullcad.tolerance import FIT_MM
@@ -71,7 +70,7 @@ def closed() -> dict[str, Conversion]:
 def hull_flux(solid: TopoDS_Shape, names: list[str]) -> float:
     """Sum over the hull patches of the solid of the integral of y n_y (n outwards)."""
     index = ShapeMap()
-    for face in faces_of(solid):
+    for face in shape_faces(solid):
         index.Add(face)
     nodes, weights = np.polynomial.legendre.leggauss(GAUSS)
     total = 0.0
@@ -111,7 +110,7 @@ def test_closed_solid_is_valid_and_watertight(closed: dict[str, Conversion], nam
     assert report["volume_m3"] > 0
     # every patch and every cap is one named face of the solid
     names = result.names
-    assert len(names) == len(faces_of(result.shape)) == report["solid_faces"]
+    assert len(names) == len(shape_faces(result.shape)) == report["solid_faces"]
     assert sorted(n for n in names if n not in CAPS) == sorted(p.name for p in result.patches)
     assert EXPECTED_CAPS[name] <= set(report["caps"]) <= CAPS
     assert Counter(n for n in names if n in CAPS) == report["caps"]
@@ -235,7 +234,7 @@ def test_closed_files_read_back(
         assert shell_volume(shape) == pytest.approx(volume, rel=1e-6)
     assert sorted(read_names(paths["stp"])) == sorted(result.names)
     # IGES holds faces, not solids: they sew back into a closed shell of the same volume
-    faces = faces_of(read_shape(paths["igs"], "M"))
+    faces = shape_faces(read_shape(paths["igs"], "M"))
     assert len(faces) == len(result.names)
     again = sew(faces, sewing_tolerance(result.network))
     assert again.free == 0 and again.multiple == 0
@@ -336,7 +335,7 @@ def test_check_passes_the_closed_hull_with_its_network(
     # its surface (no network point off the open boundary lies on a cap) and counts their
     # joins with the sharp edges, so the smooth-side gate judges the hull's own seams only
     inspection = inspect_file(files[name][kind], closed[name].network)
-    report = inspection.measures
+    report = inspection.figures.as_dict()
     assert report["faces"] == len(closed[name].names)
     assert report["free_edges_open_boundary"] == 0 == report["free_edges_gaps"]
     assert gate_failures(report, "strict") == []
@@ -349,7 +348,7 @@ def test_check_passes_the_closed_hull_with_its_network(
 
 def _sharp_angles(inspection: Inspection) -> list[float]:
     """Largest normal angle along each shared edge the check did not count as smooth."""
-    smooth_max = inspection.measures["g1_smooth_max_deg"]
+    smooth_max = inspection.figures.g1_smooth_max_deg
     return [
         float(f.angles.max())
         for f in inspection.edges
@@ -362,7 +361,7 @@ def test_check_passes_the_mirrored_closed_hull(tmp_path: Path) -> None:
     # told by the network's image and the caps' and centre plane's joins are corners
     network = read_network(FIXTURES / "type_a.hcn")
     step = tmp_path / "both.stp"
-    write(convert(network, close=True, mirror=True), step=step)
-    report = inspect_file(step, network).measures
+    write(conversion_of("type_a", close=True, mirror=True), step=step)
+    report = inspect_file(step, network).figures.as_dict()
     assert gate_failures(report, "strict") == []
     assert report["free_edges_open_boundary"] == 0 == report["free_edges_gaps"]

@@ -17,9 +17,9 @@ import pytest
 from conftest import conversion_of
 from gridnet import GridSpec, grid_network
 
+from hullcad.check.file_check import check_file
 from hullcad.check.gates import CheckReport
 from hullcad.check.seams import SeamReport, seams
-from hullcad.check.shell import check_file
 from hullcad.exchange import faces_from_surfaces, sew, write_iges, write_step
 from hullcad.network import Faces, Network, faces_of, read_network
 from hullcad.network.graph import snapped
@@ -28,7 +28,7 @@ from hullcad.partition.regions import region_of
 from hullcad.surface.bspline import from_net
 from hullcad.surface.curves import SideCurves
 from hullcad.surface.patch import Patch, build_patches
-from hullcad.tolerance import FIT_MM, G1_DEG, GAP_MM
+from hullcad.tolerance import FIT_AIM, FIT_MM, G1_DEG, GAP_MM
 
 FIXTURES = Path(__file__).resolve().parents[1] / "fixtures"
 NETWORK_MM = FIT_MM
@@ -58,7 +58,7 @@ def write_patches(patches: list[Patch], network: Network, folder: Path) -> dict[
 
 def build(network: Network, layout: Partition, faces: Faces, folder: Path) -> Built:
     """Patches of a layout, their seams, and the strict check of both files."""
-    patches = build_patches(layout, faces, network.tolerances.from_mm(0.2))
+    patches = build_patches(layout, faces, network.tolerances.from_mm(FIT_AIM * FIT_MM))
     joints = seams(faces, patches, SideCurves(snapped(faces.graph)))
     files = write_patches(patches, network, folder)
     reports = {kind: check_file(path, network) for kind, path in files.items()}

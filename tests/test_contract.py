@@ -26,7 +26,7 @@ from pathlib import Path
 import pytest
 
 from hullcad.cli import run
-from hullcad.tolerance import MAX_NETWORK_BYTES
+from hullcad.tolerance import MAX_NETWORK_BYTES, SEW_SHARE
 
 ROOT = Path(__file__).resolve().parent.parent
 FIXTURES = ROOT / "fixtures"
@@ -151,7 +151,7 @@ def test_convert_every_method_on_the_tiny_fixtures(name: str, method: str, tmp_p
     # every length names its unit (model units are not mm)
     assert "sewing_tolerance_mm" in report and "sewing_tolerance" not in report
     assert report["sewing_tolerance_mm"] == pytest.approx(
-        1e-7 * 1000 * _diagonal_m(FIXTURES / f"{name}.hcn"), rel=1e-6
+        SEW_SHARE * 1000 * _diagonal_m(FIXTURES / f"{name}.hcn"), rel=1e-6
     )
 
 

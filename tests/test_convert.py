@@ -12,8 +12,8 @@ from conftest import conversion_of
 from hullcad.check.locate import locate
 from hullcad.check.truth import NetsSurface
 from hullcad.convert import Conversion, convert, write
-from hullcad.exchange import faces_of as shape_faces
 from hullcad.exchange import read_names, read_shape
+from hullcad.exchange.topology import shape_faces
 from hullcad.network import read_network
 from hullcad.network.graph import snapped
 from hullcad.surface.curves import SideCurves, sample
@@ -96,7 +96,7 @@ def test_shell_is_watertight_and_valid(series60: Conversion) -> None:
 def test_free_edges_lie_on_the_open_boundary(series60: Conversion) -> None:
     from OCP.BRepAdaptor import BRepAdaptor_Curve
 
-    from hullcad.exchange import free_edges
+    from hullcad.exchange.topology import free_edges
 
     g = series60.faces.graph
     sides = series60.sides

@@ -24,8 +24,6 @@ from hullcad.exchange import (
     build123d_shell,
     check_valid,
     faces_from_surfaces,
-    faces_of,
-    free_edges,
     mirror_y,
     read_brep,
     read_names,
@@ -36,6 +34,7 @@ from hullcad.exchange import (
     write_iges,
     write_step,
 )
+from hullcad.exchange.topology import free_edges, shape_faces
 
 TOL = 1e-6
 NAMES = [f"region_{i}" for i in range(4)]
@@ -119,7 +118,7 @@ def iges_global(path: Path) -> list[str]:
 def test_sewing_the_tiling_gives_one_valid_shell(faces: list[TopoDS_Face]) -> None:
     result = sew(faces, TOL)
     assert result.is_shell
-    assert len(faces_of(result.shape)) == 4
+    assert len(shape_faces(result.shape)) == 4
     assert result.free == 8
     assert len(free_edges(result.shape)) == 8
     assert result.multiple == 0
@@ -140,7 +139,7 @@ def test_face_names_follow_the_sewn_faces(faces: list[TopoDS_Face]) -> None:
     result = sew(faces, TOL)
     names = result.face_names(NAMES)
     for i, face in result.faces.items():
-        assert names[[f.IsSame(face) for f in faces_of(result.shape)].index(True)] == NAMES[i]
+        assert names[[f.IsSame(face) for f in shape_faces(result.shape)].index(True)] == NAMES[i]
     with pytest.raises(ValueError):
         result.face_names(NAMES[:2])
 
@@ -158,17 +157,17 @@ def test_three_faces_on_one_edge_count_as_multiple(non_manifold: bool) -> None:
 
 def test_mirror_doubles_the_faces(faces: list[TopoDS_Face], shell: TopoDS_Shape) -> None:
     mirrored = mirror_y(shell)
-    assert len(faces_of(mirrored)) == 4
+    assert len(shape_faces(mirrored)) == 4
     _, y0, _, _, y1, _ = bounds(mirrored)
     assert y0 == pytest.approx(-2.0, abs=1e-6) and y1 == pytest.approx(0.0, abs=1e-6)
-    both = sew([*faces_of(shell), *faces_of(mirrored)], TOL)
-    assert both.is_shell and len(faces_of(both.shape)) == 8
+    both = sew([*shape_faces(shell), *shape_faces(mirrored)], TOL)
+    assert both.is_shell and len(shape_faces(both.shape)) == 8
     assert both.free == 12  # the 4 edge pieces on y = 0 are sewn to their mirror images
     assert check_valid(both.shape)
 
 
 def test_volume_of_a_sewn_box() -> None:
-    box = sew(faces_of(BRepPrimAPI_MakeBox(1.0, 2.0, 3.0).Shape()), TOL)
+    box = sew(shape_faces(BRepPrimAPI_MakeBox(1.0, 2.0, 3.0).Shape()), TOL)
     assert box.is_shell and box.free == 0 and box.multiple == 0
     assert shell_volume(box.shape) == pytest.approx(6.0, rel=1e-9)
 
@@ -183,14 +182,14 @@ def test_build123d_wraps_the_shell(shell: TopoDS_Shape) -> None:
 
 
 def resewn_free_edges(path: Path) -> int:
-    return sew(faces_of(read_shape(path)), TOL).free
+    return sew(shape_faces(read_shape(path)), TOL).free
 
 
 def test_brep_round_trip(shell: TopoDS_Shape, tmp_path: Path) -> None:
     path = tmp_path / "hull.brep"
     write_brep(shell, path)
     back = read_brep(path)
-    assert len(faces_of(back)) == 4
+    assert len(shape_faces(back)) == 4
     assert resewn_free_edges(path) == 8
     assert list(tmp_path.iterdir()) == [path]  # no temporary left behind
 
@@ -199,7 +198,7 @@ def test_brep_round_trip(shell: TopoDS_Shape, tmp_path: Path) -> None:
 @pytest.mark.parametrize("schema", ["AP214", "AP242"])
 def test_step_round_trip(shell: TopoDS_Shape, tmp_path: Path, schema: str, units: str) -> None:
     path = tmp_path / f"hull_{schema}.stp"
-    sewn = sew(faces_of(shell), TOL)
+    sewn = sew(shape_faces(shell), TOL)
     write_step(sewn.shape, path, units, sewn.face_names(NAMES), schema=schema)
     text = path.read_text()
     assert ("AUTOMOTIVE_DESIGN" in text) == (schema == "AP214")
@@ -207,7 +206,7 @@ def test_step_round_trip(shell: TopoDS_Shape, tmp_path: Path, schema: str, units
     unit = "SI_UNIT($,.METRE.)" if units == "M" else "SI_UNIT(.MILLI.,.METRE.)"
     assert unit in text
     back = read_shape(path)
-    assert len(faces_of(back)) == 4
+    assert len(shape_faces(back)) == 4
     assert bounds(back)[3] == pytest.approx(2.0, abs=1e-5)  # unscaled, in the file's unit
     assert resewn_free_edges(path) == 8
     assert sorted(read_names(path)) == NAMES
@@ -227,7 +226,7 @@ def test_iges_round_trip(shell: TopoDS_Shape, tmp_path: Path, units: str, flag: 
     assert types.count(514) == 1 and types.count(510) == 4 and types.count(128) == 4
     assert types.count(504) == 1 and types.count(502) == 1 and 144 not in types
     back = read_shape(path)
-    assert len(faces_of(back)) == 4
+    assert len(shape_faces(back)) == 4
     assert free_edges(back) and len(free_edges(back)) == 8  # read back sewn, as written
     assert bounds(back)[3] == pytest.approx(2.0, abs=1e-5)
     assert resewn_free_edges(path) == 8

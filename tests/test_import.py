@@ -17,7 +17,7 @@ from OCP.GeomAPI import GeomAPI_ProjectPointOnCurve
 from OCP.gp import gp_Pnt
 from OCP.TopoDS import TopoDS_Compound
 
-from hullcad.check.shell import inspect_file
+from hullcad.check.file_check import inspect_file
 from hullcad.convert import convert, write
 from hullcad.exchange.wireframe import Piece, WireCurve, sample
 from hullcad.importer import import_files

@@ -14,7 +14,7 @@ import ctypes
 import json
 import re
 import subprocess
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import pytest
@@ -22,12 +22,13 @@ from conftest import conversion_of, run_hullcad
 from OCP.BRepBuilderAPI import BRepBuilderAPI_Transform
 from OCP.gp import gp_Trsf, gp_Vec
 
+from hullcad.check.file_check import check_file
 from hullcad.check.gates import gate_failures
-from hullcad.check.shell import check_file
 from hullcad.convert import Conversion, convert, write
-from hullcad.exchange import ExchangeError, faces_of, read_names, write_iges, write_step
+from hullcad.exchange import ExchangeError, read_names, write_iges, write_step
 from hullcad.exchange.design import iges_design, in_child, read_design
 from hullcad.exchange.intent import HEADER, from_json
+from hullcad.exchange.topology import shape_faces
 from hullcad.intent import design_intent
 from hullcad.network import read_network
 from hullcad.tolerance import FIT_MM, G1_DEG
@@ -151,7 +152,10 @@ def test_the_strict_gate_grades_the_distance_to_the_network(
     # not measured, not graded
     values = {**report.as_dict(), "network_max_mm": None}
     assert not any(f.startswith("network_max_mm") for f in gate_failures(values, "strict"))
-    assert FIT_MM == 0.5
+    # the limits are the network's Tolerances' (FIT_MM unless given): looser ones pass it
+    assert report.tolerances.fit_mm == FIT_MM
+    looser = replace(report.tolerances, fit_mm=100.0, envelope_mm=100.0)
+    assert check_file(moved, network, tolerances=looser).passed
 
 
 def without_a_face(text: str, name: str) -> str:
@@ -182,7 +186,7 @@ def test_a_face_taken_out_of_a_step_file_is_missing(type_a: Written, tmp_path: P
 def test_a_face_left_out_of_an_iges_file_is_missing(type_a: Written, tmp_path: Path) -> None:
     # the IGES of a shell with one face less that still carries the whole hull's intent
     conversion = type_a.conversion
-    faces = faces_of(conversion.shape)
+    faces = shape_faces(conversion.shape)
     keep = [0, 2]
     from hullcad.exchange.shell import sew
 
@@ -246,7 +250,7 @@ def test_a_reader_crash_costs_a_child_process_not_the_check(
     damaged = damaged_iges(type_a.iges, tmp_path / "flipped.igs")
     with pytest.raises(ExchangeError, match="crashed"):
         in_child(damaged, iges_design)
-    assert len(faces_of(in_child(type_a.iges, iges_design).shape)) == 3
+    assert len(shape_faces(in_child(type_a.iges, iges_design).shape)) == 3
 
 
 # ------------------------------------------------------------------------------------------
@@ -254,19 +258,18 @@ def test_a_reader_crash_costs_a_child_process_not_the_check(
 
 
 def test_faces_are_named_after_their_curves(tmp_path: Path) -> None:
-    network = read_network(FIXTURES / "type_a.hcn")
     plain = conversion_of("type_a")
     assert sorted(plain.names) == [
         "CH1-KN1-TRANSOM-STEM",
         "KEEL-CH1-TRANSOM-STEM",
         "KN1-SHEER-TRANSOM-STEM",
     ]
-    closed = convert(network, close=True, mirror=True)
+    closed = conversion_of("type_a", close=True, mirror=True)
     assert len(set(closed.names)) == len(closed.names)
     assert "deck" in closed.names and "KEEL-CH1-TRANSOM-STEM_stbd" in closed.names
     # every face its own patch: the pentagon's five quads and four bottom caps numbered
     split = convert(read_network(FIXTURES / "tiny_pentagon.hcn"), method="split", close=True)
-    assert len(set(split.names)) == len(split.names) == len(faces_of(split.shape))
+    assert len(set(split.names)) == len(split.names) == len(shape_faces(split.shape))
     assert {n for n in split.names if n.startswith("bottom")} == {
         f"bottom[{k}]" for k in (1, 2, 3, 4)
     }

@@ -15,7 +15,8 @@ import pytest
 from conftest import conversion_of
 from scipy.spatial import cKDTree
 
-from hullcad.exchange import faces_of, mirror_y, sew, write_step
+from hullcad.exchange import mirror_y, sew, write_step
+from hullcad.exchange.topology import shape_faces
 from hullcad.mesh import HexMesh, MeshError, hexagonal, quality, som, write_obj, write_vtu
 from hullcad.mesh.honeycomb import honeycomb
 from hullcad.mesh.model import INNER
@@ -265,7 +266,7 @@ def test_type_a_mesh_conforms_across_its_patches(type_a_mesh) -> None:
 
 
 def test_both_halves_of_wigley_conform_at_the_centreline(wigley) -> None:
-    both = sew(faces_of(wigley) + faces_of(mirror_y(wigley)), 1e-5).shape
+    both = sew(shape_faces(wigley) + shape_faces(mirror_y(wigley)), 1e-5).shape
     mesh = hexagonal(both, _length(wigley) / 100)
     assert len(_shared_edges(mesh)) >= 2  # keel and ends are shared by the two halves
     _assert_conforming(mesh)

@@ -305,16 +305,17 @@ def test_a_moved_patch_fails_the_gate_by_name() -> None:
     # the report's own figures graded by check/gates.py's GATES: one patch moved 0.01 mm
     # off its neighbours leaves gaps along its sides and free edges that are not open
     # boundary, and both are named
+    from conftest import conversion_of
     from OCP.gp import gp_Trsf, gp_Vec
 
     from hullcad.check.self_check import conversion_figures, self_failures
-    from hullcad.convert import convert, sewing_tolerance
+    from hullcad.convert import sewing_tolerance
     from hullcad.exchange import faces_from_surfaces, sew
     from hullcad.network import read_network
     from hullcad.surface.bspline import to_net
 
     network = read_network(FIXTURES / "type_a.hcn")
-    conversion = convert(network)
+    conversion = conversion_of("type_a")
     assert conversion.report["gate_failures"] == []
     moved = conversion.patches[0].surface.Copy()
     shift = gp_Trsf()
@@ -337,14 +338,14 @@ def test_a_moved_patch_fails_the_gate_by_name() -> None:
 
 def strict_failures(report: dict) -> set[str]:
     """The strict gate's failing figures, computed here from the report's raw figures."""
-    from hullcad.tolerance import ENVELOPE_MM, FIT_MM, G1_DEG, Tolerances
+    from hullcad.tolerance import ENVELOPE_MM, FIT_MM, G1_DEG, GAP_MM
 
     closed = "solid_free_edges" in report
     failing = {
         "network_max_mm": report["network_max_mm"] > FIT_MM,
         "curve_max_mm": (report.get("curve_max_mm") or 0.0) > FIT_MM,
         "envelope_mm": (report.get("envelope_mm") or 0.0) > ENVELOPE_MM,
-        "max_gap_mm": report["max_gap_mm"] > Tolerances.gap_mm,
+        "max_gap_mm": report["max_gap_mm"] > GAP_MM,
         "g1_smooth_max_deg": report["g1_smooth_max_deg"] > G1_DEG,
         "overused_edges": report["solid_multiple_edges" if closed else "multiple_edges"] > 0,
         "free_edges_gaps": report["solid_free_edges" if closed else "free_edges_gaps"] > 0,

@@ -92,8 +92,8 @@ def test_knuckle_line_between_faces_is_a_chine(tmp_path: Path) -> None:
 
 
 def test_whole_hull_is_cut_to_its_port_half(wigley: Path) -> None:
-    from hullcad.exchange.shell import faces_of as shape_faces
     from hullcad.exchange.shell import mirror_y
+    from hullcad.exchange.topology import shape_faces
 
     half = load_hull(wigley)
     both = sew([*shape_faces(half.shape), *shape_faces(mirror_y(half.shape))], 1e-6).shape

@@ -13,10 +13,10 @@ import numpy as np
 import pytest
 from conftest import conversion_of
 
-from hullcad.check.shell import read_mm
+from hullcad.check.file_check import read_mm
 from hullcad.check.truth import NetsSurface, ParametricSurface, SurfaceDistance, measure
 from hullcad.convert import write
-from hullcad.exchange import faces_of
+from hullcad.exchange.topology import shape_faces
 from hullcad.hulls import hull
 
 SAMPLES = 20_000
@@ -29,7 +29,7 @@ def distance(name: str) -> SurfaceDistance:
     mm = result.network.tolerances.mm_per_unit
     with tempfile.TemporaryDirectory() as tmp:
         write(result, step=Path(tmp) / "hull.stp")
-        ours = NetsSurface.of_faces(faces_of(read_mm(Path(tmp) / "hull.stp", result.network)))
+        ours = NetsSurface.of_faces(shape_faces(read_mm(Path(tmp) / "hull.stp", result.network)))
     return measure(ours, ParametricSurface(hull(name).surface, mm), SAMPLES)
 
 

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from hullcad.check.shell import inspect_file
+from hullcad.check.file_check import inspect_file
 from hullcad.convert import convert, write
 from hullcad.errors import NetworkError
 from hullcad.exchange import read_shape

@@ -5,7 +5,7 @@ runs those not done yet (on a local cluster, an existing scheduler, or serially)
 the summary; :func:`~hullcad.batch.task.run_task` is the task.
 """
 
-from hullcad.batch.jobs import BatchError, Job, Limits, Options, make_jobs
+from hullcad.batch.jobs import BatchError, HullOptions, Job, Limits, make_jobs
 from hullcad.batch.run import BatchResult, run_batch
 from hullcad.batch.task import run_task
 
@@ -14,7 +14,7 @@ __all__ = [
     "BatchResult",
     "Job",
     "Limits",
-    "Options",
+    "HullOptions",
     "make_jobs",
     "run_batch",
     "run_task",

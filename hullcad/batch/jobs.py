@@ -18,9 +18,9 @@ from typing import Any
 
 from hullcad import __version__
 from hullcad.errors import HullcadError
+from hullcad.formats import NETWORK_SUFFIXES
+from hullcad.tolerance import TIME_LIMIT_S
 
-#: network files a folder contributes
-NETWORK_SUFFIXES = (".hcn", ".json")
 #: seconds a hull's task may run before it is stopped and reported as a timeout
 DEFAULT_TIMEOUT_S = 1800.0
 #: memory (MB of address space) a hull's task may add to its worker's before it is stopped
@@ -32,11 +32,11 @@ class BatchError(HullcadError):
 
 
 @dataclass(frozen=True)
-class Options:
+class HullOptions:
     """What is done to one hull; every field shapes its outputs (and so its key)."""
 
     method: str = "exact"
-    time_limit: float = 30.0
+    time_limit: float = TIME_LIMIT_S
     triangles: str = "split"
     seed: int | None = None
     mirror: bool = False
@@ -64,17 +64,17 @@ class Job:
     path: str
     name: str
     folder: str
-    options: Options = field(default_factory=Options)
+    options: HullOptions = field(default_factory=HullOptions)
     limits: Limits = field(default_factory=Limits)
     key: str = ""
 
 
 #: manifest columns besides ``input``: the options, then the limits
-OPTION_FIELDS = {f.name: f for f in fields(Options)}
+OPTION_FIELDS = {f.name: f for f in fields(HullOptions)}
 LIMIT_FIELDS = {"timeout": "timeout_s", "memory_mb": "memory_mb"}
 
 
-def content_key(path: str | os.PathLike[str], options: Options) -> str:
+def content_key(path: str | os.PathLike[str], options: HullOptions) -> str:
     """SHA-256 of the input's bytes, the options and hullcad's version (a missing file
     hashes as empty: it is unreadable however often it is tried)."""
     digest = hashlib.sha256()
@@ -167,7 +167,7 @@ def _entry(manifest: Path, where: int, row: Mapping[str, Any]) -> Entry:
     return Entry(str(path), path.resolve(), options, limits)
 
 
-def validate(options: Options, place: str = "") -> Options:
+def validate(options: HullOptions, place: str = "") -> HullOptions:
     """``options``, or a :class:`BatchError` naming the first value no stage accepts."""
     from hullcad.check.gates import GATES
     from hullcad.partition import METHODS, TRIANGLE_MODES
@@ -224,7 +224,7 @@ def folder_names(paths: Iterable[Path]) -> list[str]:
 def make_jobs(
     inputs: Sequence[str | os.PathLike[str]],
     outdir: str | os.PathLike[str],
-    options: Options = Options(),
+    options: HullOptions = HullOptions(),
     limits: Limits = Limits(),
 ) -> list[Job]:
     """The jobs of a batch: command-line ``options`` and ``limits``, overridden per hull by

@@ -40,7 +40,7 @@ PIPELINE = (
     "hullcad.network",
     "hullcad.network.intersect",
     "hullcad.convert",
-    "hullcad.check.shell",
+    "hullcad.check.file_check",
     "hullcad.plot",
 )
 
@@ -189,7 +189,7 @@ def _convert(job: Job) -> tuple[dict[str, Any], list[Path]]:
 
 def _check(network: Any, out: dict[str, Path], gate: str) -> dict[str, Any]:
     """Read STEP and IGES back and grade them: the worse figure of the two, every failure."""
-    from hullcad.check.shell import inspect_file
+    from hullcad.check.file_check import inspect_file
 
     figures: dict[str, list[float]] = {
         "max_gap_mm": [],

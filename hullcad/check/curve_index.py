@@ -6,10 +6,9 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from OCP.Geom import Geom_Curve
-from OCP.GeomAPI import GeomAPI_ProjectPointOnCurve
-from OCP.gp import gp_Pnt
 from scipy.spatial import cKDTree
+
+from hullcad.exchange.pieces import Piece, nearest_on_piece
 
 #: samples per curve in a :class:`CurveIndex`
 CURVE_SAMPLES = 64
@@ -19,13 +18,13 @@ CURVE_SAMPLES = 64
 class CurveIndex:
     """Curve pieces ``(curve, first, last)`` in mm, densely sampled in a k-d tree."""
 
-    pieces: tuple[tuple[Geom_Curve, float, float], ...]
+    pieces: tuple[Piece, ...]
     owner: np.ndarray
     tree: cKDTree
     spacing: np.ndarray
 
 
-def curve_index(pieces: Sequence[tuple[Geom_Curve, float, float]]) -> CurveIndex:
+def curve_index(pieces: Sequence[Piece]) -> CurveIndex:
     """A nearest-curve index over ``pieces`` (at least one)."""
     samples, owner, spacing = [], [], []
     for k, (curve, a, b) in enumerate(pieces):
@@ -36,17 +35,6 @@ def curve_index(pieces: Sequence[tuple[Geom_Curve, float, float]]) -> CurveIndex
     return CurveIndex(
         tuple(pieces), np.concatenate(owner), cKDTree(np.vstack(samples)), np.array(spacing)
     )
-
-
-def project(piece: tuple[Geom_Curve, float, float], point: np.ndarray) -> tuple[float, float]:
-    """Distance from ``point`` to a curve piece and the parameter of the nearest point."""
-    curve, a, b = piece
-    p = gp_Pnt(*map(float, point))
-    best = min((p.Distance(curve.Value(t)), t) for t in (a, b))
-    proj = GeomAPI_ProjectPointOnCurve(p, curve, a, b)
-    if proj.NbPoints() and proj.LowerDistance() < best[0]:
-        best = (proj.LowerDistance(), proj.LowerDistanceParameter())
-    return best
 
 
 def nearest(index: CurveIndex, point: np.ndarray, exclude: int = -1) -> tuple[float, int, float]:
@@ -70,7 +58,7 @@ def nearest(index: CurveIndex, point: np.ndarray, exclude: int = -1) -> tuple[fl
     best = (np.inf, -1, 0.0)
     for c, d in near.items():
         if d <= reach + index.spacing[c]:
-            dist, t = project(index.pieces[c], point)
+            dist, t = nearest_on_piece(index.pieces[c], point)
             if dist < best[0]:
                 best = (dist, c, t)
     return best

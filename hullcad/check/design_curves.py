@@ -19,11 +19,7 @@ from hullcad.network import faces_of as network_faces
 from hullcad.network.graph import snapped
 from hullcad.surface.continuity import is_sharp
 from hullcad.surface.curves import SideCurves
-from hullcad.tolerance import LEAN_MM
-
-#: with a network, a free edge this close to the open-boundary curves (the designer's) is on
-#: the open boundary: patch sides are lean curves within LEAN_MM of them
-BOUNDARY_MM = max(1e-3, 2.0 * LEAN_MM)
+from hullcad.tolerance import BOUNDARY_MM
 
 
 @dataclass(frozen=True, eq=False)
@@ -44,6 +40,8 @@ class NetworkCurves:
     #: a point this close to the open boundary (mm) is on it: node points are only
     #: within the network's point tolerance of the snapped curves
     near_mm: float
+    #: the designer's curves of the snapped network (model units), made once per check
+    sides: SideCurves
 
 
 def network_curves(network: Network) -> NetworkCurves:
@@ -66,7 +64,9 @@ def network_curves(network: Network) -> NetworkCurves:
     inner = ~on_curves(boundary, points, near_mm)
     half = np.zeros(len(points), int)
     index = curve_index(pieces)
-    return NetworkCurves(found, index, sharp, boundary, points, inner, half, boundary, near_mm)
+    return NetworkCurves(
+        found, index, sharp, boundary, points, inner, half, boundary, near_mm, sides
+    )
 
 
 def mirrored(net: NetworkCurves) -> NetworkCurves:
@@ -97,6 +97,7 @@ def mirrored(net: NetworkCurves) -> NetworkCurves:
         np.concatenate([net.half, net.half + 1]),
         both(net.rim.pieces) if net.rim is not None else None,
         net.near_mm,
+        net.sides,
     )
 
 

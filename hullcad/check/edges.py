@@ -19,17 +19,10 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
 from hullcad.check.curve_index import CurveIndex, curve_index, nearest, on_curves
-from hullcad.check.design_curves import BOUNDARY_MM, NetworkCurves
+from hullcad.check.design_curves import NetworkCurves
 from hullcad.check.intent import SharpEdges
-from hullcad.tolerance import LEAN_MM
+from hullcad.tolerance import ALONGSIDE_MM, BOUNDARY_MM, ON_NETWORK_MM, SHARP_DEG
 
-#: without a network, a free edge with another free edge this close alongside is a gap
-ALONGSIDE_MM = 1.0
-#: without a network, a shared edge whose normals turn by more than this (the median along
-#: it, so that a local defect does not make a smooth edge a chine) is a chine or knuckle
-SHARP_DEG = 20.0
-#: with a network, a shell edge this close to (and along) a network edge lies on it
-ON_NETWORK_MM = max(0.01, 2.0 * LEAN_MM)
 #: samples per edge at least; one more per SAMPLE_STEP of the shell's diagonal, up to the max
 EDGE_SAMPLES = 8
 SAMPLE_STEP = 0.01

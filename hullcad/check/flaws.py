@@ -3,6 +3,9 @@ distance of network points to the faces."""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from dataclasses import dataclass
+
 import numpy as np
 from OCP.BRep import BRep_Tool
 from OCP.BRepAdaptor import BRepAdaptor_Surface
@@ -23,18 +26,14 @@ from OCP.TopoDS import TopoDS, TopoDS_Face, TopoDS_Shape
 from scipy.spatial import cKDTree
 
 from hullcad.check.locate import RECHECK_MM, Locator
-from hullcad.exchange.shell import children
+from hullcad.exchange.topology import children, face_area
 from hullcad.surface.bspline import SurfaceNet, to_net
 from hullcad.surface.project import project as project_points
-from hullcad.tolerance import FIT_MM
+from hullcad.tolerance import FIT_MM, NARROW_MM, ZERO_AREA_MM2
 
 #: with a network, a face this close to one of its points off the open boundary is part of
 #: the designed surface (the fit tolerance); other faces (caps) meet it at a designed angle
 TOUCH_MM = FIT_MM
-#: faces with 2 * area / perimeter below this are narrow
-NARROW_MM = 0.01
-#: faces with less area than this (mm^2) are degenerate
-ZERO_AREA_MM2 = 1e-4
 #: grid of samples per face (each way) for choosing candidate faces near a network point
 FACE_GRID = 10
 #: a B-spline face whose area differs from its whole surface's by more than this share is
@@ -86,16 +85,31 @@ def _face_grid(face: TopoDS_Face) -> tuple[np.ndarray, float]:
     return grid.reshape(-1, 3), float(max(steps))
 
 
+@dataclass(frozen=True, eq=False)
+class Nearest:
+    """Each point's distance to the nearest face and that face (-1: none), and per face and
+    group whether a point of the group lies on it."""
+
+    distance: np.ndarray
+    face: np.ndarray
+    touched: np.ndarray
+
+
 def network_distances(
-    faces: list[TopoDS_Face], points: np.ndarray, group: np.ndarray | None = None
-) -> tuple[np.ndarray, np.ndarray]:
-    """Distance (mm) of each point to the nearest face, located on the faces' surfaces, and
-    per face and group whether a point of that ``group`` (-1: none) lies on it (TOUCH_MM).
+    faces: Sequence[TopoDS_Face],
+    points: np.ndarray,
+    group: np.ndarray | None = None,
+    recheck: float = RECHECK_MM,
+    touch: float = TOUCH_MM,
+) -> Nearest:
+    """Distance of each point to the nearest face, located on the faces' surfaces, and per
+    face and group whether a point of that ``group`` (-1: none) lies on it (within
+    ``touch``). Lengths in the faces' units (``recheck`` and ``touch`` in mm by default).
 
     Every point is measured on every face that could be nearest (its nearest grid sample
     within the face's grid step of the best distance so far): on a polynomial B-spline face
     by vectorised local projection, which gives a point of the face, so the distance is
-    never too small (points still farther than RECHECK_MM are then looked for globally); on
+    never too small (points still farther than ``recheck`` are then looked for globally); on
     any other face (a cap's plane within its outline, NURBS) by OCCT's extrema.
     """
     grids = [_face_grid(f) for f in faces]
@@ -103,6 +117,7 @@ def network_distances(
     steps = np.array([step for _, step in grids])
     nets = [_polynomial_net(f) for f in faces]
     best = np.full(len(points), np.inf)
+    owner = np.full(len(points), -1)
     group = np.zeros(len(points), int) if group is None else group
     touched = np.zeros((len(faces), max(int(group.max(initial=-1)) + 1, 1)), bool)
     for k in np.argsort(near.min(axis=1)):
@@ -114,16 +129,20 @@ def network_distances(
                 if net is not None
                 else np.array([face_distance(faces[k], p) for p in points[todo]])
             )
-            best[todo] = np.minimum(best[todo], dist)
-            on = todo[(dist <= TOUCH_MM) & (group[todo] >= 0)]
+            better = dist < best[todo]
+            best[todo[better]] = dist[better]
+            owner[todo[better]] = k
+            on = todo[(dist <= touch) & (group[todo] >= 0)]
             touched[k, group[on]] = True
     locators: dict[int, Locator] = {}
-    for i in np.flatnonzero(best > RECHECK_MM):
+    for i in np.flatnonzero(best > recheck):
         for k in np.flatnonzero(near[:, i] - steps <= best[i]):
             if nets[k] is not None:  # the other faces' distances are exact already
                 locator = locators.setdefault(int(k), Locator(BRep_Tool.Surface_s(faces[k])))
-                best[i] = min(best[i], locator.distance(points[i]))
-    return best, touched
+                dist = locator.distance(points[i])
+                if dist < best[i]:
+                    best[i], owner[i] = dist, k
+    return Nearest(best, owner, touched)
 
 
 def _polynomial_net(face: TopoDS_Face) -> SurfaceNet | None:
@@ -143,13 +162,6 @@ def _polynomial_net(face: TopoDS_Face) -> SurfaceNet | None:
     if abs(face_area(face) - whole) > TRIMMED_SHARE * whole:
         return None
     return to_net(surface)
-
-
-def face_area(face: TopoDS_Face) -> float:
-    """The face's area (mm2)."""
-    props = GProp_GProps()
-    BRepGProp.SurfaceProperties_s(face, props)
-    return abs(props.Mass())
 
 
 def face_distance(face: TopoDS_Face, point: np.ndarray) -> float:

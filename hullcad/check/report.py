@@ -27,9 +27,9 @@ from rich.table import Table
 from scipy.spatial import cKDTree
 
 from hullcad.check.edges import EdgeFinding
-from hullcad.check.gates import GATES, CheckReport
-from hullcad.check.shell import Inspection
-from hullcad.exchange import faces_of
+from hullcad.check.file_check import Inspection
+from hullcad.check.gates import CheckReport
+from hullcad.exchange.topology import shape_faces
 from hullcad.figures import save_figure
 
 #: tessellation: linear deflection as a fraction of the shell's size, angular (radians)
@@ -64,7 +64,7 @@ def _value(value: Any) -> str:
 
 def report_table(report: CheckReport, title: str = "") -> Table:
     """The report as a table: each figure, the gate's limit on it and whether it passes."""
-    limits = {name: (op, limit) for name, op, limit in GATES[report.gate]}
+    limits = {name: (op, limit) for name, op, limit in report.limits}
     failing = {line.split(" ", 1)[0] for line in report.failures}
     table = Table(title=title or None)
     for column in ("check", "value", f"{report.gate} gate"):
@@ -171,7 +171,7 @@ def plot_inspection(
     """Write a picture (PNG, PDF or SVG) of the shell coloured by normal angle along its
     edges, gaps red, atomically."""
     shell = inspection.shell
-    faces = faces_of(shell)
+    faces = shape_faces(shell)
     points = np.vstack([e.points for e in inspection.edges]) if inspection.edges else None
     size = float(np.ptp(points, axis=0).max()) if points is not None else 1.0
     BRepMesh_IncrementalMesh(shell, MESH_DEFLECTION * size, False, MESH_ANGLE, True)

@@ -5,8 +5,8 @@ file back: the gap and G1 angle along every seam (:mod:`seams`), and here the fr
 the sewn shell that are gaps (not on the network's open boundary, nor its mirror image with
 ``--mirror``) and the shape's ``BRepCheck_Analyzer`` findings, faces lost in sewing, the
 network's points and splines and the lines' envelope. :func:`conversion_figures` gives the
-report's figures, :func:`gate_figures` them under the gate's names, :func:`self_failures`
-the failing ones.
+report's figures, :func:`gate_figures` the :class:`~hullcad.check.figures.Figures` of them
+that a gate grades (the file check's record), :func:`self_failures` the failing ones.
 """
 
 from __future__ import annotations
@@ -20,22 +20,21 @@ from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt
 from OCP.TopoDS import TopoDS_Shape
 
 from hullcad.check.curve_index import CurveIndex, curve_index, on_curves
-from hullcad.check.design_curves import BOUNDARY_MM
+from hullcad.check.figures import Figures
 from hullcad.check.flaws import brepcheck_errors
-from hullcad.check.gates import GATES, gate_failures
+from hullcad.check.gates import gate_failures, limits
 from hullcad.check.intent import missing_faces
 from hullcad.check.network_fit import network_distances
 from hullcad.check.seams import seams
 from hullcad.check.shape import net_figures
 from hullcad.exchange import Closed, SewResult, check_valid
 from hullcad.exchange.intent import Intent
-from hullcad.exchange.shell import as_topods, free_edges
-from hullcad.exchange.shell import faces_of as faces_of_shape
+from hullcad.exchange.topology import as_topods, free_edges, shape_faces
 from hullcad.network import Network
 from hullcad.network.faces import Faces
 from hullcad.surface.curves import SideCurves
 from hullcad.surface.patch import Patch, singular_nodes
-from hullcad.tolerance import PATCH_POLES
+from hullcad.tolerance import BOUNDARY_MM, PATCH_POLES, Tolerances
 
 #: points along each free edge that must all lie on the open boundary
 FREE_SAMPLES = 9
@@ -79,29 +78,50 @@ def shell_figures(
     }
 
 
-def gate_figures(report: dict[str, Any]) -> dict[str, Any]:
-    """The report's figures under the gate's names. A closed solid (``--close``) has no
-    open boundary: every free edge of it is a gap."""
+def gate_figures(report: dict[str, Any]) -> Figures:
+    """The figures of a conversion's report that a gate grades. A closed solid (``--close``)
+    has no open boundary: every free edge of it is a gap. Figures the file check alone
+    takes (tiny edges, narrow and degenerate faces) are not measured here."""
     closed = "solid_free_edges" in report
-    return {
-        **report,
-        "overused_edges": report["solid_multiple_edges" if closed else "multiple_edges"],
-        "free_edges_gaps": report["solid_free_edges" if closed else "free_edges_gaps"],
-        "brepcheck_errors": report["solid_brepcheck_errors" if closed else "brepcheck_errors"],
-    }
+    solid = "solid_" if closed else ""
+    return Figures(
+        faces=report["solid_faces" if closed else "shell_faces"],
+        expected_faces=None,
+        missing_faces=report["missing_faces"],
+        free_edges_open_boundary=None,
+        free_edges_gaps=report["solid_free_edges" if closed else "free_edges_gaps"],
+        overused_edges=report[f"{solid}multiple_edges"],
+        max_gap_mm=report["max_gap_mm"],
+        g1_smooth_max_deg=report["g1_smooth_max_deg"],
+        g1_smooth_p95_deg=report["g1_smooth_p95_deg"],
+        g1_sharp_min_deg=report["g1_sharp_min_deg"],
+        tiny_edges=None,
+        narrow_faces=None,
+        degenerate_patches=None,
+        brepcheck_errors=report[f"{solid}brepcheck_errors"],
+        network_max_mm=report["network_max_mm"],
+        network_rms_mm=report["network_rms_mm"],
+        missing_face_names=tuple(report["missing_face_names"]),
+        sharp_edges_from="network",
+        curve_max_mm=report["curve_max_mm"],
+        envelope_mm=report["envelope_mm"],
+    )
 
 
-def self_failures(report: dict[str, Any], gate: str = "strict") -> list[str]:
-    """The criteria of ``gate`` that the conversion's figures fail, one line each; a
-    criterion convert does not measure, or could not (null), fails by name too."""
-    figures = gate_figures(report)
+def self_failures(
+    report: dict[str, Any], gate: str = "strict", tolerances: Tolerances | None = None
+) -> list[str]:
+    """The criteria of ``gate`` (limits from ``tolerances``) that the conversion's figures
+    fail, one line each; a criterion convert does not measure, or could not (null), fails
+    by name too."""
+    figures = gate_figures(report).as_dict()
     values, unmeasured = {}, []
-    for name, _, limit in GATES[gate]:
+    for name, _, limit in limits(gate, tolerances):
         value = figures.get(name)
         if value is None:
             unmeasured.append(f"{name} could not be measured")
         values[name] = limit if value is None else value  # the rest graded as they are
-    return unmeasured + gate_failures(values, gate)
+    return unmeasured + gate_failures(values, gate, tolerances)
 
 
 def conversion_figures(
@@ -164,7 +184,7 @@ def _missing(patches: list[Patch], sewn: SewResult, mirror: bool) -> dict[str, A
     """The patches that sewing lost (by name), as the check counts a file's missing faces."""
     names = [p.name for p in patches] * (2 if mirror else 1)  # the mirror images follow
     intent = Intent(tuple(names), ())
-    count, lacking = missing_faces(intent, sewn.face_names(names), len(faces_of_shape(sewn.shape)))
+    count, lacking = missing_faces(intent, sewn.face_names(names), len(shape_faces(sewn.shape)))
     return {"missing_faces": count, "missing_face_names": lacking}
 
 

@@ -29,7 +29,7 @@ from hullcad.surface.envelope import ends_margin
 from hullcad.tolerance import FIT_AIM, FIT_MM
 
 #: curve samples farther than this (mm, what a fit aims at) are looked for again globally
-RECHECK_MM = FIT_AIM * FIT_MM
+CURVE_RECHECK_MM = FIT_AIM * FIT_MM
 #: surface samples per knot span (each way) when the shell is swept for its envelope
 ENVELOPE_SAMPLES = 6
 
@@ -76,12 +76,16 @@ def bspline_nets(faces: Sequence[TopoDS_Face]) -> list[SurfaceNet]:
 
 
 def shape_figures(
-    faces: Sequence[TopoDS_Face], network: Network, both_halves: bool = False
+    faces: Sequence[TopoDS_Face],
+    network: Network,
+    both_halves: bool = False,
+    sides: SideCurves | None = None,
 ) -> ShapeFigures:
     """The curve and envelope figures of a shell (in mm, as the checker reads files) against
-    its network (model units); ``both_halves`` for a file holding the mirror image too (no
-    centre plane to cross: the half-breadth is measured as |y|)."""
-    return net_figures(bspline_nets(faces), network, both_halves)
+    its network (model units, its designer's curves ``sides`` when made already);
+    ``both_halves`` for a file holding the mirror image too (no centre plane to cross: the
+    half-breadth is measured as |y|)."""
+    return net_figures(bspline_nets(faces), network, both_halves, sides)
 
 
 def net_figures(
@@ -99,10 +103,10 @@ def net_figures(
             np.inf, np.inf, (0.0, 0.0, 0.0), np.inf, np.inf, np.inf, np.inf, np.inf, np.inf, np.inf
         )
     shell_surface = NetsSurface(nets)
-    d = shell_surface.distance(samples, recheck=RECHECK_MM)
+    d = shell_surface.distance(samples, recheck=CURVE_RECHECK_MM)
     if both_halves:
         image = samples * np.array([1.0, -1.0, 1.0])
-        d = np.minimum(d, shell_surface.distance(image, recheck=RECHECK_MM))
+        d = np.minimum(d, shell_surface.distance(image, recheck=CURVE_RECHECK_MM))
     k = int(np.argmax(d))
     shell = np.concatenate([net.sweep(ENVELOPE_SAMPLES) for net in nets])
     lowest, widest = float(samples[:, 2].min()), float(samples[:, 1].max())

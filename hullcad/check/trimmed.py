@@ -20,9 +20,10 @@ from OCP.gp import gp_Pnt, gp_Pnt2d, gp_Trsf
 from OCP.TopAbs import TopAbs_OUT
 from OCP.TopoDS import TopoDS, TopoDS_Face
 
-from hullcad.check.flaws import face_area, face_distance
+from hullcad.check.flaws import face_distance
 from hullcad.check.report import _triangles
 from hullcad.check.truth import Samples
+from hullcad.exchange.topology import face_area
 from hullcad.surface.bspline import to_net
 from hullcad.surface.project import project
 

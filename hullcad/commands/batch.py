@@ -9,6 +9,7 @@ from typing import Annotated
 import typer
 
 from hullcad.batch.jobs import DEFAULT_MEMORY_MB, DEFAULT_TIMEOUT_S
+from hullcad.check.gates import GATES
 from hullcad.cli_support import (
     one_line,
     one_of,
@@ -22,6 +23,7 @@ from hullcad.commands.common import (
     console,
 )
 from hullcad.outputs import Output, plan
+from hullcad.tolerance import TIME_LIMIT_S
 
 
 @app.command("batch")
@@ -31,13 +33,11 @@ def batch_cmd(
     ],
     outdir: Annotated[Path, typer.Option("-o", "--outdir", help="folder for the hulls' files")],
     check: Annotated[bool, typer.Option(help="read IGES and STEP back and grade them")] = True,
-    gate: Annotated[
-        str, typer.Option(help="strict or pdq", callback=one_of("strict", "pdq"))
-    ] = "strict",
+    gate: Annotated[str, typer.Option(help="strict or pdq", callback=one_of(*GATES))] = "strict",
     close: Annotated[bool, typer.Option(help="cap each hull into a solid")] = False,
     mirror: Annotated[bool, typer.Option(help="add the starboard half")] = False,
     method: MethodOpt = "exact",
-    time_limit: TimeLimitOpt = 30.0,
+    time_limit: TimeLimitOpt = TIME_LIMIT_S,
     plots: Annotated[bool, typer.Option(help="each hull's layout picture")] = True,
     workers: Annotated[
         int | None,
@@ -60,10 +60,10 @@ def batch_cmd(
     Exit code 0 when all passed, 4 when any failed the gate or a limit, 2 when any could not
     be read or converted.
     """
-    from hullcad.batch import Limits, Options, make_jobs, run_batch
+    from hullcad.batch import HullOptions, Limits, make_jobs, run_batch
     from hullcad.batch.rows import ERROR, UNREADABLE, tally
 
-    options = Options(
+    options = HullOptions(
         method=method,
         time_limit=time_limit,
         mirror=mirror,

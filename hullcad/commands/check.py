@@ -7,6 +7,7 @@ from typing import Annotated, Any
 
 import typer
 
+from hullcad.check.gates import GATES
 from hullcad.cli_support import (
     one_of,
     positive,
@@ -38,9 +39,7 @@ def check_cmd(
         Path | None,
         typer.Option(help="the network it was made from (.hcn or .json)", readable=False),
     ] = None,
-    gate: Annotated[
-        str, typer.Option(help="strict or pdq", callback=one_of("strict", "pdq"))
-    ] = "strict",
+    gate: Annotated[str, typer.Option(help="strict or pdq", callback=one_of(*GATES))] = "strict",
     json_out: JsonOpt = False,
     plot_path: PlotOpt = None,
     lines_path: Annotated[
@@ -66,8 +65,8 @@ def check_cmd(
     edges are chines, knuckles or corners; --network says it instead when given. Exit code
     0 when the gate passes, 4 when it fails, 2 for unreadable or damaged input.
     """
+    from hullcad.check.file_check import inspect_file
     from hullcad.check.report import plot_inspection, print_report
-    from hullcad.check.shell import inspect_file
 
     require_shape(file)
     outputs = plan(
@@ -109,7 +108,7 @@ def _plot_lines(
     """The lines plan and curvature combs of a checked shell (in mm)."""
     from hullcad.check.lines import plot_curvature, plot_lines
     from hullcad.check.shape import bspline_nets
-    from hullcad.exchange import faces_of as shape_faces
+    from hullcad.exchange.topology import shape_faces
 
     nets = bspline_nets(shape_faces(inspection.shell))
     mm = network.tolerances.mm_per_unit if network is not None else 1.0
@@ -152,8 +151,9 @@ def hexmesh_cmd(
     """
     import time
 
+    from hullcad.formats import NETWORK_SUFFIXES
     from hullcad.mesh import hexagonal, quality, som, write_obj, write_vtu
-    from hullcad.mesh.source import NETWORK_SUFFIXES, load_shape
+    from hullcad.mesh.source import load_shape
     from hullcad.mesh.write import obj_path
 
     require_shape(source, networks=True)

@@ -8,6 +8,7 @@ from typing import Annotated, Any
 import typer
 
 from hullcad.cli_support import (
+    positive,
     with_progress,
 )
 from hullcad.commands.common import (
@@ -24,6 +25,7 @@ from hullcad.commands.common import (
     table,
 )
 from hullcad.outputs import OutputError, output, plan
+from hullcad.tolerance import FIT_MM, REGION_POLES, TIME_LIMIT_S
 
 
 def _convert_outputs(
@@ -63,7 +65,7 @@ def convert_cmd(
         Path | None, typer.Option(help="BREP file (for debugging)", readable=False)
     ] = None,
     method: MethodOpt = "exact",
-    time_limit: TimeLimitOpt = 30.0,
+    time_limit: TimeLimitOpt = TIME_LIMIT_S,
     triangles: TrianglesOpt = "split",
     report: Annotated[
         Path | None, typer.Option(help="JSON report to write", readable=False)
@@ -83,9 +85,14 @@ def convert_cmd(
     ] = False,
     find_intersections: FindOpt = False,
     fit_tol_mm: Annotated[
-        float, typer.Option(help="every network point and curve sample within this (mm)")
-    ] = 0.5,
-    max_poles: Annotated[int, typer.Option(help="poles one patch may have at most")] = 4000,
+        float,
+        typer.Option(
+            help="every network point and curve sample within this (mm)", callback=positive
+        ),
+    ] = FIT_MM,
+    max_poles: Annotated[
+        int, typer.Option(help="poles one patch may have at most", callback=positive)
+    ] = REGION_POLES,
     fit_limits: Annotated[
         bool,
         typer.Option(

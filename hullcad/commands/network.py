@@ -29,6 +29,7 @@ from hullcad.errors import NetworkWarning
 from hullcad.network import faces_of
 from hullcad.network.summary import faces_summary
 from hullcad.outputs import FIGURES, output, plan
+from hullcad.tolerance import TIME_LIMIT_S
 
 
 @app.command()
@@ -73,7 +74,7 @@ def partition_cmd(
     seed: Annotated[
         int | None, typer.Option(help="face order / GA seed", callback=non_negative)
     ] = None,
-    time_limit: TimeLimitOpt = 30.0,
+    time_limit: TimeLimitOpt = TIME_LIMIT_S,
     triangles: TrianglesOpt = "split",
     json_out: JsonOpt = False,
     plot_path: PlotOpt = None,

@@ -15,6 +15,7 @@ from hullcad.commands.common import (
     table,
 )
 from hullcad.network import faces_of
+from hullcad.tolerance import HULL_SEW_SHARE, SLICE_KNUCKLE_DEG
 
 
 def _positions(text: str | None, option: str) -> tuple[float, ...] | None:
@@ -68,7 +69,7 @@ SewOpt = Annotated[
 ]
 
 
-def _hull(surface: Path, units: str | None, sew: float = 1e-4) -> Any:
+def _hull(surface: Path, units: str | None, sew: float = HULL_SEW_SHARE) -> Any:
     from hullcad.exchange.hull import load_hull
 
     if units is not None and units not in ("M", "MM"):
@@ -100,9 +101,9 @@ def slice_cmd(
     station_at: StationAt = None,
     waterline_at: WaterlineAt = None,
     buttock_at: ButtockAt = None,
-    knuckle_angle: KnuckleOpt = 10.0,
+    knuckle_angle: KnuckleOpt = SLICE_KNUCKLE_DEG,
     units: UnitsOpt = None,
-    sew_tolerance: SewOpt = 1e-4,
+    sew_tolerance: SewOpt = HULL_SEW_SHARE,
 ) -> None:
     """Cut a hull surface into a lines plan: stations, waterlines, buttocks, its boundary
     (profile, sheer, transom, stem) and knuckle lines (chines), every crossing tagged."""
@@ -139,9 +140,9 @@ def repatch_cmd(
     station_at: StationAt = None,
     waterline_at: WaterlineAt = None,
     buttock_at: ButtockAt = None,
-    knuckle_angle: KnuckleOpt = 10.0,
+    knuckle_angle: KnuckleOpt = SLICE_KNUCKLE_DEG,
     units: UnitsOpt = None,
-    sew_tolerance: SewOpt = 1e-4,
+    sew_tolerance: SewOpt = HULL_SEW_SHARE,
     method: MethodOpt = "exact",
     json_out: Annotated[bool, typer.Option("--json", help="print the figures as JSON")] = False,
 ) -> None:

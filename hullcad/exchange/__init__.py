@@ -2,7 +2,7 @@
 
 Shapes are in model units (metres, millimetres, feet or inches); writers take ``units``
 ``"M"``, ``"MM"``, ``"FT"`` or ``"IN"`` and write coordinates unscaled with that unit declared.
-Face names go with :func:`faces_of` order; :meth:`SewResult.face_names` reorders names given
+Face names go with :func:`shape_faces` order; :meth:`SewResult.face_names` reorders names given
 per input patch.
 """
 
@@ -12,7 +12,6 @@ from hullcad.exchange.close import close as close_shell
 from hullcad.exchange.iges import write_iges
 from hullcad.exchange.read import (
     ExchangeError,
-    Units,
     face_count,
     read_iges,
     read_names,
@@ -21,19 +20,16 @@ from hullcad.exchange.read import (
 )
 from hullcad.exchange.shell import (
     SewResult,
-    as_topods,
     build123d_shell,
     check_valid,
-    edges_of,
     faces_from_surfaces,
-    faces_of,
-    free_edges,
     mirror_y,
     overused_edges,
     sew,
     shell_volume,
 )
 from hullcad.exchange.step import named_document, write_step
+from hullcad.exchange.topology import as_topods, edges_of, free_edges, shape_faces
 
 __all__ = [
     "Cap",
@@ -41,7 +37,6 @@ __all__ = [
     "Closed",
     "ExchangeError",
     "SewResult",
-    "Units",
     "as_topods",
     "build123d_shell",
     "caps_of",
@@ -50,7 +45,7 @@ __all__ = [
     "edges_of",
     "face_count",
     "faces_from_surfaces",
-    "faces_of",
+    "shape_faces",
     "free_edges",
     "mirror_y",
     "named_document",

@@ -12,7 +12,7 @@ from OCP.TopTools import TopTools_FormatVersion
 
 from hullcad.atomic import write_with
 from hullcad.exchange.read import ExchangeError, quiet, read_brep
-from hullcad.exchange.shell import as_topods
+from hullcad.exchange.topology import as_topods
 
 __all__ = ["read_brep", "write_brep"]
 

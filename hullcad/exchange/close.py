@@ -38,16 +38,8 @@ from OCP.TopExp import TopExp
 from OCP.TopoDS import TopoDS, TopoDS_Edge, TopoDS_Face, TopoDS_Shape, TopoDS_Vertex
 
 from hullcad.errors import HullcadError
-from hullcad.exchange.shell import (
-    SewResult,
-    as_topods,
-    check_valid,
-    faces_of,
-    free_edges,
-    mirror_y,
-    sew,
-    shell_volume,
-)
+from hullcad.exchange.shell import SewResult, check_valid, mirror_y, sew, shell_volume
+from hullcad.exchange.topology import as_topods, free_edges, shape_faces
 
 #: points sampled along an edge to tell whether it lies in the centre plane
 SAMPLES = 11
@@ -331,12 +323,12 @@ def close(
     """
     shell = BRepBuilderAPI_Copy(as_topods(shell)).Shape()  # the caps add pcurves to its edges
     caps = caps_of(shell, tolerance, centre_plane=not mirror)
-    faces = faces_of(shell) + [c.face for c in caps]
+    faces = shape_faces(shell) + [c.face for c in caps]
     labels = list(names) + [c.name for c in caps]
     if len(labels) != len(faces):
         raise ValueError(f"{len(names)} names for {len(faces) - len(caps)} faces")
     if mirror:
-        faces += [f for face in faces for f in faces_of(mirror_y(face))]
+        faces += [f for face in faces for f in shape_faces(mirror_y(face))]
         labels += [starboard(n) for n in labels]
     sewn = sew(faces, tolerance)
     if sewn.shape.ShapeType() != TopAbs_SHELL:
@@ -358,9 +350,9 @@ def close(
 
 
 def _names_on(solid: TopoDS_Shape, sewn: SewResult, labels: Sequence[str]) -> list[str]:
-    """``labels`` (per sewn input face) in :func:`faces_of` order of ``solid``."""
+    """``labels`` (per sewn input face) in :func:`shape_faces` order of ``solid``."""
     index = ShapeMap()
-    for face in faces_of(sewn.shape):
+    for face in shape_faces(sewn.shape):
         index.Add(face)
     names = sewn.face_names(labels)
-    return [names[k - 1] if (k := index.FindIndex(f)) else "" for f in faces_of(solid)]
+    return [names[k - 1] if (k := index.FindIndex(f)) else "" for f in shape_faces(solid)]

@@ -55,12 +55,12 @@ from hullcad.exchange.read import (
     static_values,
     transferred_iges,
 )
-from hullcad.exchange.shell import faces_of
+from hullcad.exchange.topology import shape_faces
 
 
 @dataclass(frozen=True, eq=False)
 class Design:
-    """A file's shape (mm), the name of each of its faces (in :func:`faces_of` order, ""
+    """A file's shape (mm), the name of each of its faces (in :func:`shape_faces` order, ""
     where it has none) and the design intent it carries, if any."""
 
     shape: TopoDS_Shape
@@ -120,7 +120,7 @@ def _read_step(path: Path) -> Design:
             builder.Add(shape, s)
     shape = _finite(path, require_faces(path, shape))
     index = ShapeMap()
-    for face in faces_of(shape):
+    for face in shape_faces(shape):
         index.Add(face)
     names = [""] * index.Extent()
     intent = None
@@ -143,7 +143,7 @@ def _face_labels(top: TDF_Label) -> list[tuple[TopoDS_Shape, str]]:
             component, part = labels.Value(j), TDF_Label()
             XCAFDoc_ShapeTool.GetReferredShape_s(component, part)
             name = label_name(part) or label_name(component)
-            out += [(f, name) for f in faces_of(XCAFDoc_ShapeTool.GetShape_s(component))]
+            out += [(f, name) for f in shape_faces(XCAFDoc_ShapeTool.GetShape_s(component))]
         return out
     XCAFDoc_ShapeTool.GetSubShapes_s(top, labels)
     for j in range(1, labels.Length() + 1):
@@ -173,7 +173,7 @@ def iges_design(path: Path) -> Design:
         if entity.TypeNumber() in (144, 510) and entity.HasName():
             by_surface[model.DNum(entity.Surface())] = _entity_name(entity)
     names = []
-    for face in faces_of(shape):
+    for face in shape_faces(shape):
         entity = results.EntityFromShapeResult(face, -1)
         if entity is None:
             names.append("")

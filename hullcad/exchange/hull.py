@@ -39,17 +39,16 @@ from hullcad.exchange.read import (
     IGES_SUFFIXES,
     STEP_SUFFIXES,
     ExchangeError,
-    Units,
     quiet,
     read_shape,
     step_file_mm,
 )
-from hullcad.exchange.shell import faces_of, mirror_y, sew
+from hullcad.exchange.shell import mirror_y, sew
+from hullcad.exchange.topology import shape_faces
+from hullcad.tolerance import HULL_SEW_SHARE, Unit
 
 RHINO_SUFFIXES = (".3dm",)
 SURFACE_SUFFIXES = IGES_SUFFIXES + STEP_SUFFIXES + BREP_SUFFIXES + RHINO_SUFFIXES
-#: faces are sewn at this fraction of the model's bounding-box diagonal
-SEW_RELATIVE = 1e-4
 #: the tessellation behind :meth:`HullSurface.distance`, as a fraction of the diagonal
 MESH_RELATIVE = 2e-3
 
@@ -59,7 +58,7 @@ class HullSurface:
     """The sewn port half of a hull surface, in model units, and what it was made of."""
 
     shape: TopoDS_Shape
-    units: Units
+    units: Unit
     source: str = "<shape>"
     #: faces and B-spline poles of the file, before the half was taken
     faces_in: int = 0
@@ -105,7 +104,7 @@ def bounding_box(shape: TopoDS_Shape) -> tuple[np.ndarray, np.ndarray]:
 def poles_of(shape: TopoDS_Shape) -> int:
     """B-spline poles of the faces' surfaces (a face of another kind counts 0)."""
     total = 0
-    for face in faces_of(shape):
+    for face in shape_faces(shape):
         adaptor = GeomAdaptor_Surface(BRep_Tool.Surface_s(face))
         if adaptor.GetType().name == "GeomAbs_BSplineSurface":
             bs = adaptor.BSpline()
@@ -116,7 +115,7 @@ def poles_of(shape: TopoDS_Shape) -> int:
     return total
 
 
-def file_units(path: str | os.PathLike[str]) -> Units:
+def file_units(path: str | os.PathLike[str]) -> Unit:
     """The model units to slice a file in: its own if metres or millimetres, else metres."""
     p = Path(path)
     suffix = p.suffix.lower()
@@ -134,7 +133,7 @@ def file_units(path: str | os.PathLike[str]) -> Units:
 
 
 def load_hull(
-    path: str | os.PathLike[str], units: Units | None = None, sew_relative: float = SEW_RELATIVE
+    path: str | os.PathLike[str], units: Unit | None = None, sew_relative: float = HULL_SEW_SHARE
 ) -> HullSurface:
     """The hull surface in a ``.igs/.iges/.stp/.step/.brep/.3dm`` file, sewn, port half.
 
@@ -164,11 +163,11 @@ def load_hull(
 
 
 def hull_of(
-    shape: TopoDS_Shape, units: Units, source: str = "<shape>", sew_relative: float = SEW_RELATIVE
+    shape: TopoDS_Shape, units: Unit, source: str = "<shape>", sew_relative: float = HULL_SEW_SHARE
 ) -> HullSurface:
     """A :class:`HullSurface` from faces in memory: sewn at ``sew_relative`` times the
     bounding box's diagonal, the port half taken."""
-    faces = faces_of(shape)
+    faces = shape_faces(shape)
     if not faces:
         raise ExchangeError(source, "no faces")
     poles = poles_of(shape)
@@ -199,19 +198,19 @@ def port_half(shape: TopoDS_Shape, tolerance: float, source: str) -> TopoDS_Shap
     ).Shape()
     with quiet():
         common = BRepAlgoAPI_Common(shape, box)
-    if not common.IsDone() or not faces_of(common.Shape()):
+    if not common.IsDone() or not shape_faces(common.Shape()):
         raise ExchangeError(source, "cannot cut the hull at the centre plane y = 0")
-    return sew(faces_of(common.Shape()), tolerance).shape
+    return sew(shape_faces(common.Shape()), tolerance).shape
 
 
 def tessellation_nodes(
     shape: TopoDS_Shape, deflection: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Nodes of a tessellation of ``shape`` (linear deflection ``deflection``): points, their
-    face index (in :func:`faces_of` order) and their (u, v) on that face."""
+    face index (in :func:`shape_faces` order) and their (u, v) on that face."""
     BRepMesh_IncrementalMesh(shape, deflection, False, 0.35, False)
     points, owner, uv = [], [], []
-    for k, face in enumerate(faces_of(shape)):
+    for k, face in enumerate(shape_faces(shape)):
         location = TopLoc_Location()
         tri = BRep_Tool.Triangulation_s(face, location)
         if tri is None:
@@ -236,7 +235,7 @@ class _Finder:
     then a local projection on the nearest face (a boundary point: exact extrema)."""
 
     def __init__(self, shape: TopoDS_Shape, deflection: float) -> None:
-        self.faces: list[TopoDS_Face] = faces_of(shape)
+        self.faces: list[TopoDS_Face] = shape_faces(shape)
         nodes, self.owner, self.uv = tessellation_nodes(shape, deflection)
         if not len(nodes):
             raise ExchangeError("<shape>", "cannot tessellate the surface to measure it")

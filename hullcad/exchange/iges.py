@@ -28,12 +28,11 @@ from hullcad.exchange.intent import Intent
 from hullcad.exchange.read import (
     OCCT_UNITS,
     ExchangeError,
-    Units,
-    mm_per_unit,
     quiet,
     static_values,
 )
 from hullcad.exchange.step import named_document
+from hullcad.tolerance import Unit, mm_per_unit
 
 #: ``write.iges.brep.mode``: 1 writes faces, edges and shells (MSBO), 0 trimmed surfaces
 BREP_MODE = 1
@@ -42,7 +41,7 @@ BREP_MODE = 1
 def write_iges(
     shape: TopoDS_Shape,
     path: str | os.PathLike[str],
-    units: Units,
+    units: Unit,
     names: Sequence[str] | None = None,
     *,
     product: str = "hull",

@@ -17,10 +17,10 @@ from dataclasses import dataclass
 from typing import Any, Literal
 
 import numpy as np
-from OCP.Geom import Geom_Curve
-from OCP.GeomAPI import GeomAPI_ProjectPointOnCurve
-from OCP.gp import gp_Pnt
 from scipy.spatial import cKDTree
+
+from hullcad.exchange.pieces import Piece, nearest_on_piece
+from hullcad.tolerance import ON_EDGE_MM
 
 #: version of the JSON layout
 VERSION = 1
@@ -32,13 +32,9 @@ HEADER = "hullcad design intent (JSON, lines joined):"
 START_WIDTH = 72
 #: coordinates are written to this many decimals (mm)
 DECIMALS = 6
-#: a stretch lies along an edge when its three points are this close to it (mm)
-ON_EDGE_MM = 0.01
 
 Kind = Literal["chine", "knuckle", "corner"]
 Point = tuple[float, float, float]
-#: an edge's 3D curve and its parameter range
-Piece = tuple[Geom_Curve, float, float]
 
 
 class IntentError(ValueError):
@@ -136,17 +132,6 @@ def from_start_lines(lines: Sequence[str]) -> Intent | None:
     return from_json("".join(stripped[stripped.index(HEADER) + 1 :]))
 
 
-def _project(piece: Piece, point: Point) -> tuple[float, float]:
-    """Distance from ``point`` to the curve piece, and the parameter of the nearest point."""
-    curve, a, b = piece
-    p = gp_Pnt(*point)
-    best = min((p.Distance(curve.Value(t)), t) for t in (a, b))
-    proj = GeomAPI_ProjectPointOnCurve(p, curve, a, b)
-    if proj.NbPoints() and proj.LowerDistance() < best[0]:
-        best = (proj.LowerDistance(), proj.LowerDistanceParameter())
-    return best
-
-
 class Stretches:
     """The sharp stretches, found along an edge by their middle points."""
 
@@ -167,7 +152,7 @@ class Stretches:
         out = []
         for k in sorted(self._tree.query_ball_point(middle, reach + self._within)):
             stretch = self._stretches[k]
-            found = [_project(piece, p) for p in stretch.points]
+            found = [nearest_on_piece(piece, p) for p in stretch.points]
             if max(d for d, _ in found) <= self._within:
                 t0, t1 = sorted((found[0][1], found[2][1]))
                 out.append((stretch, t0, t1))

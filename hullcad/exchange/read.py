@@ -1,6 +1,6 @@
 """Read IGES, STEP and BREP files back, and the pieces every exchange module shares.
 
-Shared here: :class:`ExchangeError`, the ``Units`` of a file, :func:`quiet` (OCCT's messenger
+Shared here: :class:`ExchangeError`, the ``Unit`` of a file, :func:`quiet` (OCCT's messenger
 prints to stdout) and :func:`static_values` (OCCT's global translation parameters, restored
 afterwards). Every reader checks the reader's status before going on (OCCT crashes when a
 failed read is transferred), that STEP and IGES files end with their closing record (a
@@ -32,8 +32,7 @@ from OCP.TopExp import TopExp
 from OCP.TopoDS import TopoDS_Shape
 
 from hullcad.errors import HullcadError
-from hullcad.tolerance import MM_PER_UNIT, UNIT_NAMES
-from hullcad.tolerance import Unit as Units
+from hullcad.tolerance import Unit, mm_per_unit
 
 #: ``write.step.unit`` and ``write.iges.unit`` for each model unit (OCCT spells the inch out)
 OCCT_UNITS: dict[str, str] = {"M": "M", "MM": "MM", "FT": "FT", "IN": "INCH"}
@@ -60,14 +59,6 @@ class ExchangeError(HullcadError):
         super().__init__(f"{path}: {message}")
         self.path = str(path)
         self.message = message
-
-
-def mm_per_unit(units: str) -> float:
-    """Millimetres in one model unit: ``"M"``, ``"MM"``, ``"FT"`` or ``"IN"``."""
-    try:
-        return MM_PER_UNIT[units.upper()]
-    except KeyError:
-        raise ValueError(f"units must be {UNIT_NAMES}, not {units!r}") from None
 
 
 @contextlib.contextmanager
@@ -178,7 +169,7 @@ def open_step(path: Path) -> STEPControl_Reader:
     return reader
 
 
-def read_step(path: str | os.PathLike[str], units: Units | None = None) -> TopoDS_Shape:
+def read_step(path: str | os.PathLike[str], units: Unit | None = None) -> TopoDS_Shape:
     """The shape in a STEP file, in ``units`` (default: the unit the file declares)."""
     p = checked_path(path)
     reader = open_step(p)
@@ -213,7 +204,7 @@ def open_iges(
     return reader
 
 
-def read_iges(path: str | os.PathLike[str], units: Units | None = None) -> TopoDS_Shape:
+def read_iges(path: str | os.PathLike[str], units: Unit | None = None) -> TopoDS_Shape:
     """The shape in an IGES file, in ``units`` (default: the unit the file declares)."""
     p = checked_path(path)
     return require_faces(p, transferred_iges(p, mm_per_unit(units) if units else None).OneShape())
@@ -245,7 +236,7 @@ def read_brep(path: str | os.PathLike[str]) -> TopoDS_Shape:
     return require_faces(p, shape)
 
 
-def read_shape(path: str | os.PathLike[str], units: Units | None = None) -> TopoDS_Shape:
+def read_shape(path: str | os.PathLike[str], units: Unit | None = None) -> TopoDS_Shape:
     """The shape in a ``.igs/.iges/.stp/.step/.brep`` file; ``units`` as in the readers."""
     suffix = Path(path).suffix.lower()
     if suffix in STEP_SUFFIXES:

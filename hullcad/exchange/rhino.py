@@ -31,7 +31,7 @@ from OCP.gp import gp_Pnt
 from OCP.ShapeFix import ShapeFix_Face
 from OCP.TopoDS import TopoDS_Compound, TopoDS_Face, TopoDS_Shape
 
-from hullcad.exchange.read import ExchangeError, Units, checked_path, mm_per_unit
+from hullcad.exchange.read import ExchangeError, checked_path
 from hullcad.exchange.wireframe import (
     Piece,
     WireCurve,
@@ -42,6 +42,7 @@ from hullcad.exchange.wireframe import (
     polyline,
 )
 from hullcad.surface.curves import _double_array, _int_array
+from hullcad.tolerance import Unit, mm_per_unit
 
 #: rhino3dm unit systems, in millimetres
 RHINO_UNIT_MM: dict[str, float] = {
@@ -59,7 +60,7 @@ RHINO_UNIT_MM: dict[str, float] = {
     "NauticalMiles": 1852000.0,
 }
 #: the model units a surface is sliced in when the 3DM model's own unit is one of these
-_OWN_UNITS: dict[str, Units] = {"Millimeters": "MM", "Meters": "M", "Feet": "FT", "Inches": "IN"}
+_OWN_UNITS: dict[str, Unit] = {"Millimeters": "MM", "Meters": "M", "Feet": "FT", "Inches": "IN"}
 
 
 def _open(path: str | os.PathLike[str]) -> tuple[Any, Path, str]:
@@ -145,15 +146,13 @@ def read_3dm_curves(path: str | os.PathLike[str]) -> Wireframe:
 # -- surfaces (slice) --------------------------------------------------------------------------
 
 
-def read_3dm(
-    path: str | os.PathLike[str], units: Units | None = None
-) -> tuple[TopoDS_Shape, Units]:
+def read_3dm(path: str | os.PathLike[str], units: Unit | None = None) -> tuple[TopoDS_Shape, Unit]:
     """The surfaces of a 3DM file as a compound of faces, in ``units`` (default: the model's
     own if metres, millimetres, feet or inches, else metres), and those units."""
     model, p, unit = _open(path)
     if unit not in RHINO_UNIT_MM:
         raise ExchangeError(p, f"3DM model units {unit} are not a length hullcad reads")
-    model_units: Units = units or _OWN_UNITS.get(unit, "M")
+    model_units: Unit = units or _OWN_UNITS.get(unit, "M")
     scale = RHINO_UNIT_MM[unit] / mm_per_unit(model_units)
     compound = TopoDS_Compound()
     builder = BRep_Builder()

@@ -25,22 +25,18 @@ from OCP.BRep import BRep_Tool
 from OCP.BRepAdaptor import BRepAdaptor_Curve, BRepAdaptor_Curve2d, BRepAdaptor_Surface
 from OCP.BRepClass import BRepClass_FaceClassifier
 from OCP.BRepLProp import BRepLProp_SLProps
-from OCP.collections import (
-    IndexedDataMap_TopoDS_Shape_List_TopoDS_Shape_TopTools_ShapeMapHasher as EdgeFaceMap,
-)
 from OCP.GCPnts import GCPnts_TangentialDeflection
 from OCP.Geom import Geom_Plane
 from OCP.GeomAdaptor import GeomAdaptor_Curve
 from OCP.GeomAPI import GeomAPI_IntSS, GeomAPI_ProjectPointOnCurve
 from OCP.gp import gp_Dir, gp_Pln, gp_Pnt
 from OCP.ShapeAnalysis import ShapeAnalysis_Surface
-from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_IN, TopAbs_ON, TopAbs_REVERSED
-from OCP.TopExp import TopExp
-from OCP.TopoDS import TopoDS, TopoDS_Edge, TopoDS_Face, TopoDS_Shape
+from OCP.TopAbs import TopAbs_IN, TopAbs_ON, TopAbs_REVERSED
+from OCP.TopoDS import TopoDS_Edge, TopoDS_Face, TopoDS_Shape
 from scipy.optimize import brentq, minimize_scalar
 
 from hullcad.exchange.read import quiet
-from hullcad.exchange.shell import edges_of, faces_of
+from hullcad.exchange.topology import edge_faces, edges_of, shape_faces
 from hullcad.network.graph import _cluster as cluster
 
 AXES = "xyz"
@@ -263,7 +259,7 @@ class Cutter:
 
     def __init__(self, shape: TopoDS_Shape, tolerance: float, chord: float) -> None:
         self.tolerance = tolerance
-        self.faces = faces_of(shape)
+        self.faces = shape_faces(shape)
         self.surfaces = [BRep_Tool.Surface_s(f) for f in self.faces]
         self.analysis = [ShapeAnalysis_Surface(s) for s in self.surfaces]
         self.edges: list[list[Trace]] = []
@@ -325,29 +321,16 @@ def _face_edges(face: TopoDS_Face) -> list[tuple[Any, float, float]]:
     return out
 
 
-def _edge_faces(shape: TopoDS_Shape) -> list[tuple[TopoDS_Edge, list]]:
-    ancestors = EdgeFaceMap()
-    TopExp.MapShapesAndAncestors_s(shape, TopAbs_EDGE, TopAbs_FACE, ancestors)
-    out = []
-    for i in range(1, ancestors.Extent() + 1):
-        edge = TopoDS.Edge(ancestors.FindKey(i))
-        if BRep_Tool.Degenerated_s(edge):
-            continue
-        faces = [TopoDS.Face(f) for f in ancestors.FindFromIndex(i)]
-        out.append((edge, faces))
-    return out
-
-
 def boundary_edges(shape: TopoDS_Shape) -> list[TopoDS_Edge]:
     """The shell's free edges (used by one face)."""
-    return [edge for edge, faces in _edge_faces(shape) if len(faces) == 1]
+    return [edge for edge, faces in edge_faces(shape) if len(faces) == 1]
 
 
 def knuckle_edges(shape: TopoDS_Shape, angle_deg: float) -> list[TopoDS_Edge]:
     """Edges between two faces whose normals differ by more than ``angle_deg`` along most of
     the edge (the median of nine points)."""
     out = []
-    for edge, faces in _edge_faces(shape):
+    for edge, faces in edge_faces(shape):
         if len(faces) != 2 or faces[0].IsSame(faces[1]):
             continue  # a free edge, or a seam of one face
         angles = [_dihedral(edge, faces, t) for t in np.linspace(0.1, 0.9, 9)]

@@ -11,13 +11,11 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
-from OCP.Bnd import Bnd_Box
 from OCP.BRep import BRep_Builder, BRep_Tool
 from OCP.BRepAdaptor import BRepAdaptor_Curve
-from OCP.BRepBndLib import BRepBndLib
 from OCP.BRepBuilderAPI import (
     BRepBuilderAPI_MakeFace,
     BRepBuilderAPI_MakeVertex,
@@ -27,41 +25,26 @@ from OCP.BRepBuilderAPI import (
 from OCP.BRepCheck import BRepCheck_Analyzer
 from OCP.BRepExtrema import BRepExtrema_DistShapeShape
 from OCP.BRepGProp import BRepGProp
-from OCP.collections import (
-    IndexedDataMap_TopoDS_Shape_List_TopoDS_Shape_TopTools_ShapeMapHasher as EdgeFaceMap,
-)
 from OCP.collections import IndexedMap_TopoDS_Shape_TopTools_ShapeMapHasher as ShapeMap
 from OCP.Geom import Geom_BSplineSurface
 from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt, gp_Trsf
 from OCP.GProp import GProp_GProps
-from OCP.TopAbs import TopAbs_COMPOUND, TopAbs_EDGE, TopAbs_FACE, TopAbs_SHELL
+from OCP.TopAbs import TopAbs_FACE, TopAbs_SHELL
 from OCP.TopExp import TopExp
-from OCP.TopoDS import TopoDS, TopoDS_Edge, TopoDS_Face, TopoDS_Iterator, TopoDS_Shape, TopoDS_Shell
+from OCP.TopoDS import TopoDS, TopoDS_Edge, TopoDS_Face, TopoDS_Shape, TopoDS_Shell
 from scipy.spatial import cKDTree
 
 from hullcad.exchange.read import ExchangeError
+from hullcad.exchange.topology import (
+    as_topods,
+    edge_faces,
+    free_edges,
+    shape_faces,
+    unwrapped,
+)
 
 if TYPE_CHECKING:
     import build123d
-
-
-def as_topods(shape: Any) -> TopoDS_Shape:
-    """The OCCT shape of ``shape`` (a ``TopoDS_Shape`` or a build123d object)."""
-    return getattr(shape, "wrapped", shape)
-
-
-def faces_of(shape: TopoDS_Shape) -> list[TopoDS_Face]:
-    """The distinct faces of ``shape``, in exploration order (the order names refer to)."""
-    faces = ShapeMap()
-    TopExp.MapShapes_s(as_topods(shape), TopAbs_FACE, faces)
-    return [TopoDS.Face(faces.FindKey(i)) for i in range(1, faces.Extent() + 1)]
-
-
-def edges_of(shape: TopoDS_Shape) -> list[TopoDS_Edge]:
-    """The distinct edges of ``shape``, in exploration order."""
-    edges = ShapeMap()
-    TopExp.MapShapes_s(as_topods(shape), TopAbs_EDGE, edges)
-    return [TopoDS.Edge(edges.FindKey(i)) for i in range(1, edges.Extent() + 1)]
 
 
 def faces_from_surfaces(
@@ -77,63 +60,6 @@ def faces_from_surfaces(
     return faces
 
 
-def edge_uses(
-    shape: TopoDS_Shape, faces: Sequence[TopoDS_Face] | None = None
-) -> list[tuple[TopoDS_Edge, list[int]]]:
-    """Each non-degenerate edge of ``shape`` with the faces using it, as indices into
-    ``faces`` (:func:`faces_of` by default); a seam lists its face twice."""
-    shape = as_topods(shape)
-    index = ShapeMap()
-    for face in faces_of(shape) if faces is None else faces:
-        index.Add(face)
-    ancestors = EdgeFaceMap()
-    TopExp.MapShapesAndAncestors_s(shape, TopAbs_EDGE, TopAbs_FACE, ancestors)
-    uses = []
-    for i in range(1, ancestors.Extent() + 1):
-        edge = TopoDS.Edge(ancestors.FindKey(i))
-        if not BRep_Tool.Degenerated_s(edge):
-            uses.append((edge, [index.FindIndex(f) - 1 for f in ancestors.FindFromIndex(i)]))
-    return uses
-
-
-def _edge_faces(shape: TopoDS_Shape) -> list[tuple[TopoDS_Edge, int]]:
-    """Each non-degenerate edge with the number of face uses (a seam counts twice)."""
-    return [(edge, len(users)) for edge, users in edge_uses(shape)]
-
-
-def children(shape: TopoDS_Shape) -> list[TopoDS_Shape]:
-    """The shapes directly inside ``shape`` (a compound's members, a shell's faces)."""
-    out = []
-    it = TopoDS_Iterator(shape)
-    while it.More():
-        out.append(it.Value())
-        it.Next()
-    return out
-
-
-def one_shell(shape: TopoDS_Shape) -> TopoDS_Shape | None:
-    """The shell ``shape`` is, or the one shell that compounds of one member hold; None
-    for anything else."""
-    while shape.ShapeType() == TopAbs_COMPOUND:
-        inside = children(shape)
-        if len(inside) != 1:
-            return None
-        shape = inside[0]
-    return TopoDS.Shell(shape) if shape.ShapeType() == TopAbs_SHELL else None
-
-
-def diagonal(shape: TopoDS_Shape) -> float:
-    """The diagonal of the shape's bounding box."""
-    box = Bnd_Box()
-    BRepBndLib.Add_s(as_topods(shape), box)
-    return float(box.CornerMin().Distance(box.CornerMax()))
-
-
-def free_edges(shape: TopoDS_Shape) -> list[TopoDS_Edge]:
-    """Edges of ``shape`` used by one face only (degenerate edges aside)."""
-    return [edge for edge, n in _edge_faces(shape) if n == 1]
-
-
 def _end_points(edge: TopoDS_Edge) -> tuple[np.ndarray, np.ndarray, gp_Pnt]:
     """The two end points of ``edge`` and the point at its middle parameter."""
     curve = BRepAdaptor_Curve(edge)
@@ -147,6 +73,11 @@ def _distance(point: gp_Pnt, edge: TopoDS_Edge) -> float:
     vertex = BRepBuilderAPI_MakeVertex(point).Vertex()
     dist = BRepExtrema_DistShapeShape(vertex, edge)
     return dist.Value() if dist.IsDone() else float("inf")
+
+
+def _edge_faces(shape: TopoDS_Shape) -> list[tuple[TopoDS_Edge, int]]:
+    """Each non-degenerate edge with the number of face uses (a seam counts twice)."""
+    return [(edge, len(users)) for edge, users in edge_faces(shape)]
 
 
 def overused_edges(shape: TopoDS_Shape, tolerance: float) -> list[TopoDS_Edge]:
@@ -190,10 +121,7 @@ def overused_edges(shape: TopoDS_Shape, tolerance: float) -> list[TopoDS_Edge]:
 
 def _single_shell(shape: TopoDS_Shape) -> TopoDS_Shape:
     """``shape`` as a ``TopoDS_Shell`` when it is one, or a compound of just one shell."""
-    if shape.ShapeType() == TopAbs_COMPOUND:
-        inside = children(shape)
-        if len(inside) == 1:
-            shape = inside[0]
+    shape = unwrapped(shape)
     if shape.ShapeType() == TopAbs_FACE:  # sewing one face gives the face: make it a shell
         shell = TopoDS_Shell()
         builder = BRep_Builder()
@@ -218,14 +146,17 @@ class SewResult:
         return self.shape.ShapeType() == TopAbs_SHELL
 
     def face_names(self, names: Sequence[str]) -> list[str]:
-        """Names given per input face, in :func:`faces_of` order of the sewn shape ("" if lost)."""
+        """Names given per input face, in the sewn shape's :func:`shape_faces` order ("" if
+        lost)."""
         if self.faces and max(self.faces) >= len(names):
             raise ValueError("one name per input face is needed")
         sewn = ShapeMap()
         source: dict[int, int] = {}
         for i, face in self.faces.items():
             source.setdefault(sewn.Add(face), i)
-        return [names[source[k]] if (k := sewn.FindIndex(f)) else "" for f in faces_of(self.shape)]
+        return [
+            names[source[k]] if (k := sewn.FindIndex(f)) else "" for f in shape_faces(self.shape)
+        ]
 
 
 def sew(faces: Sequence[TopoDS_Face], tolerance: float, *, non_manifold: bool = False) -> SewResult:

@@ -18,10 +18,6 @@ from typing import Literal
 
 from OCP.BRep import BRep_Tool
 from OCP.BRepAdaptor import BRepAdaptor_Curve
-from OCP.collections import (
-    IndexedDataMap_TopoDS_Shape_List_TopoDS_Shape_TopTools_ShapeMapHasher as EdgeFaceMap,
-)
-from OCP.collections import IndexedMap_TopoDS_Shape_TopTools_ShapeMapHasher as ShapeMap
 from OCP.GCPnts import GCPnts_AbscissaPoint
 from OCP.IFSelect import IFSelect_ReturnStatus
 from OCP.STEPCAFControl import STEPCAFControl_Writer
@@ -30,23 +26,20 @@ from OCP.TCollection import TCollection_ExtendedString
 from OCP.TDataStd import TDataStd_Name, TDataStd_NamedData
 from OCP.TDF import TDF_Label
 from OCP.TDocStd import TDocStd_Document
-from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE
-from OCP.TopExp import TopExp
 from OCP.TopLoc import TopLoc_Location
 from OCP.TopoDS import TopoDS_Edge, TopoDS_Face, TopoDS_Shape
 from OCP.XCAFDoc import XCAFDoc_DocumentTool
 
 from hullcad.atomic import write_with
-from hullcad.exchange.intent import KEY, ON_EDGE_MM, Intent, Stretches
+from hullcad.exchange.intent import KEY, Intent, Stretches
 from hullcad.exchange.read import (
     OCCT_UNITS,
     ExchangeError,
-    Units,
-    mm_per_unit,
     quiet,
     static_values,
 )
-from hullcad.exchange.shell import as_topods, edges_of, faces_of
+from hullcad.exchange.topology import as_topods, edge_face_map, edges_of, face_index, shape_faces
+from hullcad.tolerance import ON_EDGE_MM, Unit, mm_per_unit
 
 Schema = Literal["AP214", "AP242"]
 SCHEMAS: dict[str, str] = {"AP214": "AP214IS", "AP242": "AP242DIS"}
@@ -54,7 +47,7 @@ SCHEMAS: dict[str, str] = {"AP214": "AP214IS", "AP242": "AP242DIS"}
 
 def named_document(
     shape: TopoDS_Shape,
-    units: Units,
+    units: Unit,
     names: Sequence[str] | None,
     product: str = "hull",
     intent: Intent | None = None,
@@ -66,10 +59,10 @@ def named_document(
     With ``parts`` the product is an assembly of one part per face, named like the face
     (readers that name only products show them), and the faces no longer share edges.
 
-    ``names`` go with :func:`faces_of` ``(shape)`` in order; empty names are left out.
+    ``names`` go with :func:`shape_faces` ``(shape)`` in order; empty names are left out.
     """
     shape = as_topods(shape)
-    faces = faces_of(shape)
+    faces = shape_faces(shape)
     if names is not None and len(names) != len(faces):
         raise ValueError(f"{len(names)} names for {len(faces)} faces")
     doc = TDocStd_Document(TCollection_ExtendedString("XmlXCAF"))
@@ -115,11 +108,8 @@ def _name(label: TDF_Label, name: str) -> None:
 
 def _edge_faces(shape: TopoDS_Shape, faces: list[TopoDS_Face]) -> Callable[[TopoDS_Edge], list]:
     """For an edge of ``shape``, the indices (into ``faces``) of the faces using it."""
-    index = ShapeMap()
-    for face in faces:
-        index.Add(face)
-    ancestors = EdgeFaceMap()
-    TopExp.MapShapesAndAncestors_s(shape, TopAbs_EDGE, TopAbs_FACE, ancestors)
+    index = face_index(faces)
+    ancestors = edge_face_map(shape)
 
     def users(edge: TopoDS_Edge) -> list[int]:
         return sorted({index.FindIndex(f) - 1 for f in ancestors.FindFromKey(edge)})
@@ -148,7 +138,7 @@ def _edge_names(shape: TopoDS_Shape, intent: Intent, mm: float) -> list[tuple[To
 def write_step(
     shape: TopoDS_Shape,
     path: str | os.PathLike[str],
-    units: Units,
+    units: Unit,
     names: Sequence[str] | None = None,
     schema: Schema = "AP214",
     *,

@@ -43,12 +43,9 @@ __all__ = [
 
 def expected_cells(geometry: ShellGeometry, size: float) -> float:
     """About how many cells spacing ``size`` gives: area over a hexagon's sqrt(3)/2 s^2."""
-    from OCP.BRepGProp import BRepGProp
-    from OCP.GProp import GProp_GProps
+    from hullcad.exchange.topology import face_area
 
-    props = GProp_GProps()
-    BRepGProp.SurfaceProperties_s(geometry.shape, props)
-    return abs(props.Mass()) / (0.75**0.5 * size * size)
+    return face_area(geometry.shape) / (0.75**0.5 * size * size)
 
 
 @one_blas_thread

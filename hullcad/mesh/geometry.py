@@ -25,7 +25,8 @@ from OCP.TopExp import TopExp
 from OCP.TopoDS import TopoDS_Edge, TopoDS_Face, TopoDS_Shape
 
 from hullcad.errors import HullcadError
-from hullcad.exchange.shell import as_topods, edges_of, faces_of
+from hullcad.exchange.topology import as_topods, edges_of, shape_faces
+from hullcad.surface.bspline import basis_ders
 
 #: points per chunk of a batched evaluation (bounds the gathered-poles array to ~50 MB)
 CHUNK = 32768
@@ -47,42 +48,10 @@ class _Basis:
         return float(self.knots[self.degree]), float(self.knots[-self.degree - 1])
 
     def values(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """First pole index (n,), the degree + 1 non-zero basis values and their derivatives.
-
-        Cox-de Boor's triangle (Piegl and Tiller, A2.2), vectorised over the points.
-        """
-        t, p = self.knots, self.degree
-        low, high = self.domain
-        x = np.clip(np.asarray(x, float), low, high)
-        span = np.clip(np.searchsorted(t, x, side="right") - 1, p, len(t) - p - 2)
-        n = len(x)
-        values = np.zeros((n, p + 1))
-        values[:, 0] = 1.0
-        lower = np.zeros((n, p + 1))
-        left = np.zeros((n, p + 1))
-        right = np.zeros((n, p + 1))
-        for j in range(1, p + 1):
-            if j == p:
-                lower[:, :p] = values[:, :p]
-            left[:, j] = x - t[span + 1 - j]
-            right[:, j] = t[span + j] - x
-            saved = np.zeros(n)
-            for r in range(j):
-                den = right[:, r + 1] + left[:, j - r]
-                temp = values[:, r] / np.where(den != 0, den, 1.0)
-                values[:, r] = saved + right[:, r + 1] * temp
-                saved = left[:, j - r] * temp
-            values[:, j] = saved
-        slopes = np.zeros((n, p + 1))
-        for k in range(p + 1):
-            i = span - p + k
-            if k >= 1:
-                den = t[i + p] - t[i]
-                slopes[:, k] += p * lower[:, k - 1] / np.where(den != 0, den, 1.0)
-            if k <= p - 1:
-                den = t[i + p + 1] - t[i + 1]
-                slopes[:, k] -= p * lower[:, k] / np.where(den != 0, den, 1.0)
-        return span - p, values, slopes
+        """First pole index (n,), the degree + 1 non-zero basis values and their derivatives
+        (the surface package's kernel: rational surfaces are weighted by the caller)."""
+        span, ders = basis_ders(self.knots, self.degree, x, 1)
+        return span - self.degree, ders[:, 0], ders[:, 1]
 
 
 def _contract(bu: np.ndarray, bv: np.ndarray, window: np.ndarray) -> np.ndarray:
@@ -298,12 +267,12 @@ class EdgeCurve:
 
 
 class ShellGeometry:
-    """Every face and edge of a shape, in :func:`faces_of` / :func:`edges_of` order."""
+    """Every face and edge of a shape, in :func:`shape_faces` / :func:`edges_of` order."""
 
     def __init__(self, shape: TopoDS_Shape) -> None:
         shape = as_topods(shape)
         self.shape = shape
-        self.faces: list[TopoDS_Face] = faces_of(shape)
+        self.faces: list[TopoDS_Face] = shape_faces(shape)
         if not self.faces:
             raise MeshError("shape has no faces")
         self.surfaces = [FaceSurface(f, i) for i, f in enumerate(self.faces)]
@@ -332,6 +301,6 @@ class ShellGeometry:
 
     def bbox_diagonal(self) -> float:
         """Diagonal of the shape's bounding box."""
-        from hullcad.exchange.shell import diagonal
+        from hullcad.exchange.topology import diagonal
 
         return diagonal(self.shape)

@@ -20,19 +20,19 @@ from hullcad.exchange.read import (
     ExchangeError,
     read_shape,
 )
-
-NETWORK_SUFFIXES = (".hcn", ".json")
+from hullcad.formats import NETWORK_SUFFIXES
 
 
 def shell_of(shape: TopoDS_Shape) -> TopoDS_Shape:
     """``shape`` itself when it is one shell, else its faces sewn (the sewing rule of
     :func:`hullcad.tolerance.sewing_tolerance`)."""
-    from hullcad.exchange.shell import diagonal, faces_of, one_shell, sew
+    from hullcad.exchange.shell import sew
+    from hullcad.exchange.topology import diagonal, one_shell, shape_faces
     from hullcad.tolerance import sewing_tolerance
 
     if one_shell(shape) is not None:
         return shape
-    return sew(faces_of(shape), sewing_tolerance(diagonal(shape))).shape
+    return sew(shape_faces(shape), sewing_tolerance(diagonal(shape))).shape
 
 
 def load_shape(

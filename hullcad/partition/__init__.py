@@ -19,6 +19,7 @@ from hullcad.partition.joint import joint
 from hullcad.partition.model import Partition, Region, TriangleMode, patch_cost
 from hullcad.partition.recursive import recursive
 from hullcad.partition.split import split
+from hullcad.tolerance import TIME_LIMIT_S
 
 Method = Literal["split", "recursive", "ga", "joint", "exact"]
 TRIANGLE_MODES: tuple[str, ...] = get_args(TriangleMode)
@@ -30,7 +31,7 @@ class Options:
 
     max_combs: int = 3
     seed: int | None = None
-    time_limit: float = 30.0
+    time_limit: float = TIME_LIMIT_S
     triangles: TriangleMode = "split"
     forbid: Sequence[frozenset[int]] = ()
     #: the most faces a region may hold (exact only; None: no limit)

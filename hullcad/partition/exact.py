@@ -29,6 +29,7 @@ from hullcad.partition.candidates import Candidates, Pool
 from hullcad.partition.master import Master
 from hullcad.partition.model import Partition, Region, TriangleMode
 from hullcad.partition.regions import domains, face_region
+from hullcad.tolerance import TIME_LIMIT_S
 
 EPS = 1e-7
 #: columns added per domain in one pricing round, at most
@@ -184,7 +185,7 @@ def _finish(cands: Candidates, dom: _Domain, seconds: float) -> None:
 
 def exact(
     faces: Faces,
-    time_limit: float = 30.0,
+    time_limit: float = TIME_LIMIT_S,
     triangles: TriangleMode = "split",
     forbid: Sequence[frozenset[int]] = (),
     max_faces: int | None = None,

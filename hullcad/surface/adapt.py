@@ -27,7 +27,7 @@ from hullcad.surface.rounds import (
     _insert,
     _mid_spans,
 )
-from hullcad.tolerance import FIELD_DEG, PATCH_POLES, SOLVE_MB
+from hullcad.tolerance import FIELD_DEG, PATCH_POLES, REGION_POLES, SOLVE_MB
 
 #: parameter corrections at most per round of knots
 CORRECTIONS = 12
@@ -45,8 +45,6 @@ FILLER_WEIGHT = 0.02
 FIELD_ROUNDS = 6
 #: a parameter line turning more than this (degrees) between neighbouring samples is a fold
 FOLD_DEG = 30.0
-#: poles a patch may have at most by default (both directions together)
-MAX_POLES = 4000
 
 
 def corrected(
@@ -110,7 +108,7 @@ def adapt(
     tolerance: float,
     conditions: list[Condition] | None = None,
     count: int | None = None,
-    budget: int = MAX_POLES,
+    budget: int = REGION_POLES,
     checked: int | None = None,
     bounds: Bounds = FREE,
 ) -> Fitted:

@@ -25,7 +25,7 @@ from hullcad.surface.adapt import FOLD_DEG, fold_deg
 from hullcad.surface.curves import SideCurves
 from hullcad.surface.envelope import Envelope, envelope, far_out
 from hullcad.surface.first_fit import FirstFit, FitCache, first_fits, layout_sides
-from hullcad.tolerance import ENVELOPE_MM, MAX_PATCHES
+from hullcad.tolerance import ENVELOPE_MM, MAX_PATCHES, TIME_LIMIT_S
 
 #: layouts tried at most before the last one is kept with its failures reported
 ROUNDS = 24
@@ -103,7 +103,7 @@ def fitted_layout(
     tolerance: float,
     budget: int,
     *,
-    time_limit: float = 30.0,
+    time_limit: float = TIME_LIMIT_S,
     triangles: TriangleMode = "split",
     seed: int | None = None,
     limits: bool = True,

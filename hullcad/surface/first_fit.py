@@ -16,7 +16,7 @@ from hullcad.network.faces import Faces
 from hullcad.network.graph import snapped
 from hullcad.partition.model import Partition, Region
 from hullcad.partition.names import numbered, region_names
-from hullcad.surface.adapt import MAX_POLES, adapt
+from hullcad.surface.adapt import adapt
 from hullcad.surface.conditions import Condition
 from hullcad.surface.coons import coons
 from hullcad.surface.curves import CURVE_SAMPLES as CHECKED_SAMPLES
@@ -26,6 +26,7 @@ from hullcad.surface.project import project
 from hullcad.surface.quads import SideRef, curve_samples, region_quads, side_ref
 from hullcad.surface.rounds import Fitted, start_fit
 from hullcad.surface.split import Quad
+from hullcad.tolerance import REGION_POLES
 
 #: rounds of adding the designer's curve samples a first fit misses, at the check's density
 DENSE_ROUNDS = 3
@@ -79,7 +80,7 @@ def first_fits(
     faces: Faces,
     tolerance: float,
     sides: SideCurves,
-    budget: int = MAX_POLES,
+    budget: int = REGION_POLES,
     bounds: Bounds = FREE,
     cache: FitCache | None = None,
 ) -> list[FirstFit]:

@@ -19,7 +19,7 @@ from OCP.Geom import Geom_BSplineSurface
 
 from hullcad.network.faces import Faces
 from hullcad.partition.model import Partition, Region
-from hullcad.surface.adapt import MAX_POLES, adapt
+from hullcad.surface.adapt import adapt
 from hullcad.surface.bspline import SurfaceNet, from_net
 from hullcad.surface.conditions import Condition, as_condition, field_angles
 from hullcad.surface.continuity import (
@@ -42,7 +42,7 @@ from hullcad.surface.first_fit import (
 )
 from hullcad.surface.quads import SideRef
 from hullcad.surface.rounds import Fitted
-from hullcad.tolerance import ENVELOPE_MM, G1_DEG
+from hullcad.tolerance import ENVELOPE_MM, G1_DEG, REGION_POLES
 
 #: near a node where the network has no tangent plane, the part of the adjacent edge
 #: (this fraction of it) within which the two patches turn to each other
@@ -134,7 +134,7 @@ def build_patches(
                 tolerance,
                 conditions[k],
                 count=len(quad.interior),
-                budget=MAX_POLES,
+                budget=REGION_POLES,
                 checked=quad.checked,
                 bounds=bounds,
             )
@@ -153,7 +153,7 @@ def build_patches(
             [refit[k] for k in ks],
             dense,
             tolerance,
-            MAX_POLES,
+            REGION_POLES,
             bounds,
             [conditions[k] for k in ks],
         )

@@ -1,12 +1,12 @@
 """Check a hull shell file as a receiving system reads it: topology, gaps, tangency and fit.
 
 :func:`check_file` reads an IGES, STEP or BREP file with OCC in millimetres, sews its faces
-without healing (``BRepBuilderAPI_Sewing`` at :data:`SEW_MM`) and measures what an
+without healing (``BRepBuilderAPI_Sewing`` at ``CHECK_SEW_MM``) and measures what an
 ISO/PAS 26183 style data-quality check looks at: free edges (on the open boundary, or gaps),
 edges of three or more faces, the gap along shared edges, the angle between the two faces'
 normals across them, tiny edges, narrow and degenerate faces, ``BRepCheck_Analyzer`` findings
 and, given the network, how far the designer's points are from the faces.
-:class:`CheckReport` holds the figures graded by a gate (:data:`GATES`).
+:class:`CheckReport` holds the figures graded by a gate (:data:`~hullcad.check.gates.GATES`).
 
 BREP files have no unit: they are taken in the network's model unit when a network is given
 (``convert`` writes them so), else in millimetres.
@@ -17,7 +17,6 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 from OCP.BRepBuilderAPI import BRepBuilderAPI_Transform
@@ -36,22 +35,19 @@ from hullcad.check.edges import (
     network_halves,
     sample_count,
 )
+from hullcad.check.figures import Figures
 from hullcad.check.flaws import brepcheck_errors, face_flaws, network_distances
-from hullcad.check.gates import GATES, CheckReport, Gate, gate_failures
+from hullcad.check.gates import CheckReport, Gate, limits
 from hullcad.check.intent import SharpEdges, missing_faces
 from hullcad.check.shape import shape_figures
-from hullcad.exchange import faces_of, read_shape, sew
+from hullcad.exchange import read_shape, sew
 from hullcad.exchange.design import Design, read_design
 from hullcad.exchange.read import BREP_SUFFIXES
-from hullcad.exchange.shell import diagonal as shape_diagonal
-from hullcad.exchange.shell import edge_uses
+from hullcad.exchange.topology import diagonal as shape_diagonal
+from hullcad.exchange.topology import edge_uses, shape_faces
 from hullcad.network import Network, read_network
 from hullcad.threads import one_blas_thread
-
-#: sewing tolerance (mm): faces closer than this along an edge are joined, nothing is healed
-SEW_MM = 1e-3
-#: edges shorter than this are tiny
-TINY_MM = 0.01
+from hullcad.tolerance import CHECK_SEW_MM, TINY_EDGE_MM, Tolerances
 
 
 @dataclass(frozen=True, eq=False)
@@ -60,13 +56,12 @@ class Inspection:
 
     path: str
     shell: TopoDS_Shape
-    measures: dict[str, Any]
+    figures: Figures
     edges: tuple[EdgeFinding, ...]
 
-    def report(self, gate: Gate = "strict") -> CheckReport:
-        """The figures graded by ``gate``."""
-        failures = gate_failures(self.measures, gate)
-        return CheckReport(**self.measures, gate=gate, passed=not failures)
+    def report(self, gate: Gate = "strict", tolerances: Tolerances | None = None) -> CheckReport:
+        """The figures graded by ``gate`` with the limits of ``tolerances``."""
+        return CheckReport.graded(self.figures, gate, tolerances)
 
 
 def _as_network(network: Network | str | os.PathLike[str] | None) -> Network | None:
@@ -101,8 +96,8 @@ def inspect_shape(
     a network, for which edges are sharp."""
     net_model = _as_network(network)
     net = network_curves(net_model) if net_model is not None else None
-    sewn = sew(faces_of(shape), SEW_MM)
-    faces = faces_of(sewn.shape)
+    sewn = sew(shape_faces(shape), CHECK_SEW_MM)
+    faces = shape_faces(sewn.shape)
     uses = edge_uses(sewn.shape, faces)
     diagonal = shape_diagonal(sewn.shape)
     if net is not None and holds_both_halves(sewn.shape, net):
@@ -125,43 +120,46 @@ def inspect_shape(
     distances, half = None, None
     if net is not None:
         group = np.where(net.inner, net.half, -1)
-        distances, touched = network_distances(faces, net.points, group)
-        half = network_halves(len(faces), shared, touched, net)
+        nearest = network_distances(faces, net.points, group)
+        distances = nearest.distance
+        half = network_halves(len(faces), shared, nearest.touched, net)
     intent = design.intent if design is not None else None
     designed = SharpEdges(intent) if intent is not None else None
     smooth, sharp = g1_angles(shared, net, half, designed)
     flaws = [face_flaws(f) for f in faces]
     missing, lacking = (
-        missing_faces(intent, design.names, len(faces_of(shape)))
+        missing_faces(intent, design.names, len(shape_faces(shape)))
         if intent is not None and design is not None
         else (None, [])
     )
-    measures: dict[str, Any] = {
-        "faces": len(faces),
-        "expected_faces": len(intent.faces) if intent is not None else None,
-        "missing_faces": missing,
-        "free_edges_open_boundary": len(free) - gap_count,
-        "free_edges_gaps": gap_count,
-        "overused_edges": sewn.multiple,
-        "max_gap_mm": max(gaps, default=0.0),
-        "g1_smooth_max_deg": float(smooth.max()) if len(smooth) else 0.0,
-        "g1_smooth_p95_deg": float(np.percentile(smooth, 95)) if len(smooth) else 0.0,
-        "g1_sharp_min_deg": float(sharp.min()) if len(sharp) else None,
-        "tiny_edges": sum(edge_length(e) < TINY_MM for e, _ in uses),
-        "narrow_faces": sum(narrow for narrow, _ in flaws),
-        "degenerate_patches": sum(degenerate for _, degenerate in flaws),
-        "brepcheck_errors": brepcheck_errors(sewn.shape),
-        "network_max_mm": float(distances.max()) if distances is not None else None,
-        "network_rms_mm": float(np.sqrt(np.mean(distances**2))) if distances is not None else None,
-        "missing_face_names": tuple(lacking),
-        "sharp_edges_from": "network" if net is not None else "file" if designed else "angle",
-        "curve_max_mm": None,
-        "envelope_mm": None,
-    }
+    shape_fit = None
     if net_model is not None:
         both = net is not None and net.half.max(initial=0) > 0
-        measures.update(shape_figures(faces, net_model, both_halves=both).measures())
-    return Inspection(path, sewn.shape, measures, tuple(findings))
+        sides = net.sides if net is not None else None
+        shape_fit = shape_figures(faces, net_model, both_halves=both, sides=sides)
+    figures = Figures(
+        faces=len(faces),
+        expected_faces=len(intent.faces) if intent is not None else None,
+        missing_faces=missing,
+        free_edges_open_boundary=len(free) - gap_count,
+        free_edges_gaps=gap_count,
+        overused_edges=sewn.multiple,
+        max_gap_mm=max(gaps, default=0.0),
+        g1_smooth_max_deg=float(smooth.max()) if len(smooth) else 0.0,
+        g1_smooth_p95_deg=float(np.percentile(smooth, 95)) if len(smooth) else 0.0,
+        g1_sharp_min_deg=float(sharp.min()) if len(sharp) else None,
+        tiny_edges=sum(edge_length(e) < TINY_EDGE_MM for e, _ in uses),
+        narrow_faces=sum(narrow for narrow, _ in flaws),
+        degenerate_patches=sum(degenerate for _, degenerate in flaws),
+        brepcheck_errors=brepcheck_errors(sewn.shape),
+        network_max_mm=float(distances.max()) if distances is not None else None,
+        network_rms_mm=float(np.sqrt(np.mean(distances**2))) if distances is not None else None,
+        missing_face_names=tuple(lacking),
+        sharp_edges_from="network" if net is not None else "file" if designed else "angle",
+        curve_max_mm=shape_fit.curve_max_mm if shape_fit is not None else None,
+        envelope_mm=shape_fit.envelope_mm if shape_fit is not None else None,
+    )
+    return Inspection(path, sewn.shape, figures, tuple(findings))
 
 
 def inspect_file(
@@ -180,8 +178,12 @@ def check_file(
     path: str | os.PathLike[str],
     network: Network | str | os.PathLike[str] | None = None,
     gate: Gate = "strict",
+    tolerances: Tolerances | None = None,
 ) -> CheckReport:
-    """Check an IGES/STEP/BREP hull file (against its network, if given) by ``gate``."""
-    if gate not in GATES:
-        raise ValueError(f"gate must be one of {', '.join(GATES)}, not {gate!r}")
-    return inspect_file(path, network).report(gate)
+    """Check an IGES/STEP/BREP hull file (against its network, if given) by ``gate``, with
+    the limits of ``tolerances`` (default: the network's, else the defaults)."""
+    limits(gate)  # an unknown gate is refused before the file is read
+    net_model = _as_network(network)
+    if tolerances is None and net_model is not None:
+        tolerances = net_model.tolerances
+    return inspect_file(path, net_model).report(gate, tolerances)
