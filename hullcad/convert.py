@@ -41,7 +41,7 @@ from hullcad.network import Faces, Network, faces_of
 from hullcad.partition import Method, Partition, TriangleMode
 from hullcad.partition.names import numbered
 from hullcad.surface.curves import SideCurves
-from hullcad.surface.feasible import fitted_layout
+from hullcad.surface.feasible import FittedLayout, fitted_layout
 from hullcad.surface.fit import FitBudgetError
 from hullcad.surface.patch import Patch, build_patches
 from hullcad.threads import one_blas_thread
@@ -150,6 +150,88 @@ def sewing_tolerance(network: Network) -> float:
     return sew_rule(float(np.linalg.norm(high - low)))
 
 
+@dataclass(frozen=True, eq=False)
+class Surfaced:
+    """A network's layout and its patches: what a conversion computes before it sews; the
+    half hull, whatever is then mirrored or closed."""
+
+    network: Network
+    method: str
+    faces: Faces
+    fitted: FittedLayout
+    patches: list[Patch]
+    #: seconds per stage so far
+    seconds: dict[str, float]
+    fit_tol_mm: float
+    max_poles: int
+    fit_limits: bool
+
+
+class _Stages:
+    """Runs a conversion's stages: each named to ``stage`` as it starts and timed; a
+    numerical failure is one line naming the stage."""
+
+    def __init__(self, network: Network, stage: Callable[[str], None]) -> None:
+        self.network, self.stage = network, stage
+        self.seconds: dict[str, float] = {}
+
+    def __call__(self, name: str, fn: Callable[[], Any]) -> Any:
+        self.stage(name)
+        t0 = time.perf_counter()
+        try:
+            out = fn()
+        except Exception as exc:  # what numerical failures are left: one line, no traceback
+            if not numerical(exc):
+                raise
+            raise ConversionError(
+                f"{self.network.source}: the {name} stage failed: {type(exc).__name__}: {exc}"
+            ) from None
+        self.seconds[name] = round(time.perf_counter() - t0, 3)
+        return out
+
+
+@one_blas_thread
+def surfaced(
+    network: Network,
+    method: Method = "exact",
+    *,
+    time_limit: float = TIME_LIMIT_S,
+    triangles: TriangleMode = "split",
+    seed: int | None = None,
+    stage: Callable[[str], None] = lambda name: None,
+    fit_tol_mm: float = FIT_MM,
+    max_poles: int = REGION_POLES,
+    fit_limits: bool = True,
+) -> Surfaced:
+    """The faces, the layout and one patch per region (the options as :func:`convert`'s)."""
+    timed = _Stages(network, stage)
+    tol = network.tolerances
+    found: Faces = timed("faces", lambda: faces_of(network))
+    fit = tol.from_mm(fit_tol_mm) * FIT_AIM
+    fitted = timed(
+        "partition",
+        lambda: fitted_layout(
+            found,
+            method,
+            fit,
+            max_poles,
+            time_limit=time_limit,
+            triangles=triangles,
+            seed=seed,
+            limits=fit_limits,
+        ),
+    )
+    timed.seconds["partition"] = round(fitted.partition_seconds, 3)
+    patches: list[Patch] = timed(
+        "surfaces",
+        lambda: build_patches(fitted.partition, found, fit, fitted.sides, fitted.fits),
+    )
+    timed.seconds["surfaces"] = round(timed.seconds["surfaces"] + fitted.fit_seconds, 3)
+    return Surfaced(
+        network, method, found, fitted, patches, timed.seconds, fit_tol_mm, max_poles, fit_limits
+    )
+
+
 @one_blas_thread
 def convert(
     network: Network,
@@ -170,44 +252,35 @@ def convert(
     ``fit_tol_mm`` (aiming at FIT_AIM of it), each patch with at most ``max_poles`` poles;
     with ``fit_limits`` (the exact method) a region that cannot be fitted so is not one
     patch: the layout is solved again without it."""
-    seconds: dict[str, float] = {}
-
-    def timed(name: str, fn: Callable[[], Any]) -> Any:
-        stage(name)
-        t0 = time.perf_counter()
-        try:
-            out = fn()
-        except Exception as exc:  # what numerical failures are left: one line, no traceback
-            if not numerical(exc):
-                raise
-            raise ConversionError(
-                f"{network.source}: the {name} stage failed: {type(exc).__name__}: {exc}"
-            ) from None
-        seconds[name] = round(time.perf_counter() - t0, 3)
-        return out
-
-    tol = network.tolerances
-    found: Faces = timed("faces", lambda: faces_of(network))
-    fit = tol.from_mm(fit_tol_mm) * FIT_AIM
-    fitted = timed(
-        "partition",
-        lambda: fitted_layout(
-            found,
-            method,
-            fit,
-            max_poles,
-            time_limit=time_limit,
-            triangles=triangles,
-            seed=seed,
-            limits=fit_limits,
-        ),
+    done = surfaced(
+        network,
+        method,
+        time_limit=time_limit,
+        triangles=triangles,
+        seed=seed,
+        stage=stage,
+        fit_tol_mm=fit_tol_mm,
+        max_poles=max_poles,
+        fit_limits=fit_limits,
     )
+    return assembled(done, mirror=mirror, close=close, stage=stage)
+
+
+@one_blas_thread
+def assembled(
+    done: Surfaced,
+    *,
+    mirror: bool = False,
+    close: bool = False,
+    stage: Callable[[str], None] = lambda name: None,
+) -> Conversion:
+    """The patches sewn into a shell (with their mirror images, closed into a solid, as
+    asked), checked, and reported: the rest of :func:`convert`."""
+    network, found, fitted, patches = done.network, done.faces, done.fitted, done.patches
     layout, sides = fitted.partition, fitted.sides
-    seconds["partition"] = round(fitted.partition_seconds, 3)
-    patches: list[Patch] = timed(
-        "surfaces", lambda: build_patches(layout, found, fit, sides, fitted.fits)
-    )
-    seconds["surfaces"] = round(seconds["surfaces"] + fitted.fit_seconds, 3)
+    timed = _Stages(network, stage)
+    timed.seconds.update(done.seconds)
+    tol = network.tolerances
     sew_tol = sewing_tolerance(network)
 
     def sew_all() -> tuple[SewResult, SewResult]:
@@ -234,7 +307,7 @@ def convert(
     report = {
         "network": network.source,
         "units": network.units,
-        "method": method,
+        "method": done.method,
         "faces": len(found),
         "regions": len(layout.regions),
         "patches": len(patches),
@@ -242,9 +315,9 @@ def convert(
         "optimal": layout.optimal,
         "poles": sum(p.surface.NbUPoles() * p.surface.NbVPoles() for p in patches),
         "fit_limits": {
-            "on": fit_limits,
-            "fit_tol_mm": fit_tol_mm,
-            "max_poles": max_poles,
+            "on": done.fit_limits,
+            "fit_tol_mm": done.fit_tol_mm,
+            "max_poles": done.max_poles,
             "layouts": fitted.rounds,
             "forbidden_regions": fitted.forbidden,
             "max_region_faces": fitted.max_faces,
@@ -262,7 +335,7 @@ def convert(
         "mirror": mirror,
         "close": close,
         **checks,
-        "seconds": seconds,
+        "seconds": timed.seconds,
     }
     report = finite(report)  # a figure that could not be measured is null, not Infinity
     report["gate"] = GATE

@@ -10,7 +10,7 @@ from functools import cache
 from pathlib import Path
 from typing import Any
 
-from hullcad.convert import Conversion, convert
+from hullcad.convert import Conversion, Surfaced, assembled, convert, surfaced
 from hullcad.network import read_network
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -23,18 +23,30 @@ _DEFAULTS = {
     for name, p in inspect.signature(convert).parameters.items()
     if p.default is not inspect.Parameter.empty
 }
+#: the options that shape what is done with the patches, not the patches
+_ASSEMBLY = ("mirror", "close")
 
 
 def conversion_of(name: str, **options: Any) -> Conversion:
-    """``fixtures/NAME.hcn`` converted with ``options`` (cached for the session; options
-    given at their defaults are left out of the key, so they share one conversion)."""
+    """``fixtures/NAME.hcn`` converted with ``options``, cached for the test process: the
+    patches once per hull and layout options (mirrored or closed, a conversion sews the
+    same patches), and options given at their defaults are left out of the key."""
     given = {k: v for k, v in options.items() if k not in _DEFAULTS or _DEFAULTS[k] != v}
-    return _conversion(name, tuple(sorted(given.items())))
+    assembly = tuple(sorted((k, v) for k, v in given.items() if k in _ASSEMBLY))
+    layout = tuple(sorted((k, v) for k, v in given.items() if k not in _ASSEMBLY))
+    return _assembled(name, layout, assembly)
 
 
 @cache
-def _conversion(name: str, options: tuple[tuple[str, Any], ...]) -> Conversion:
-    return convert(read_network(FIXTURES / f"{name}.hcn"), **dict(options))
+def _surfaced(name: str, layout: tuple[tuple[str, Any], ...]) -> Surfaced:
+    return surfaced(read_network(FIXTURES / f"{name}.hcn"), **dict(layout))
+
+
+@cache
+def _assembled(
+    name: str, layout: tuple[tuple[str, Any], ...], assembly: tuple[tuple[str, Any], ...]
+) -> Conversion:
+    return assembled(_surfaced(name, layout), **dict(assembly))
 
 
 def run_hullcad(

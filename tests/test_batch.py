@@ -202,7 +202,8 @@ def test_explicit_scheduler_gives_the_same_summary(
 
 
 def test_killed_batch_resumes_with_only_what_was_left(tmp_path: Path) -> None:
-    inputs = [*TINY, FIXTURES / "type_a.hcn", FIXTURES / "series60_cb070.hcn"]
+    # the tiny hulls go first: the batch is killed after two of them, with three or more left
+    inputs = [*TINY, FIXTURES / "type_a.hcn", FIXTURES / "wigley.hcn"]
     out = tmp_path / "out"
     args = [sys.executable, "-m", "hullcad", "batch", *map(str, inputs), "-o", str(out)]
     batch = subprocess.Popen(

@@ -157,6 +157,7 @@ def test_split_layout_converts(triangles: str) -> None:
 
 
 def test_same_input_same_geometry() -> None:
+    # conversion_of sews patches made once (surfaced, then assembled); convert runs it all
     a = conversion_of("series60_cb070")  # converted earlier in this process, or now
     b = convert(read_network(FIXTURES / "series60_cb070.hcn"))
     for p, q in zip(a.patches, b.patches, strict=True):
@@ -165,3 +166,5 @@ def test_same_input_same_geometry() -> None:
         for i in range(1, p.surface.NbUPoles() + 1):
             for j in range(1, p.surface.NbVPoles() + 1):
                 assert p.surface.Pole(i, j).IsEqual(q.surface.Pole(i, j), 0.0)
+    # and reports the same figures (all but the stages' seconds)
+    assert {**a.report, "seconds": None} == {**b.report, "seconds": None}
