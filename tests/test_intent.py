@@ -152,10 +152,15 @@ def test_the_strict_gate_grades_the_distance_to_the_network(
     # not measured, not graded
     values = {**report.as_dict(), "network_max_mm": None}
     assert not any(f.startswith("network_max_mm") for f in gate_failures(values, "strict"))
-    # the limits are the network's Tolerances' (FIT_MM unless given): looser ones pass it
+    # the limits are the network's Tolerances' (FIT_MM unless given): looser ones pass
+    # the moved file's distances (its free edges, off the open boundary, are gaps still)
     assert report.tolerances.fit_mm == FIT_MM
     looser = replace(report.tolerances, fit_mm=100.0, envelope_mm=100.0)
-    assert check_file(moved, network, tolerances=looser).passed
+    loose = check_file(moved, network, tolerances=looser)
+    assert loose.tolerances == looser and loose.network_max_mm == report.network_max_mm
+    distances = {"network_max_mm", "curve_max_mm", "envelope_mm"}
+    assert "network_max_mm" in {f.split()[0] for f in report.failures}
+    assert not distances & {f.split()[0] for f in loose.failures}
 
 
 def without_a_face(text: str, name: str) -> str:

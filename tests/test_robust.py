@@ -291,12 +291,12 @@ def test_a_dense_keel_converts_in_bounded_memory() -> None:
         tracemalloc.stop()
     # now the keel is a lean side (a few knots within LEAN_MM of its interpolant): the
     # patch is small and fitted, not stopped
-    from hullcad.surface.adapt import MAX_POLES
+    from hullcad.tolerance import REGION_POLES
 
     assert peak < 300.0
     assert report["fit_stopped"] == {}
     nu, nv = report["per_patch"][0]["poles"]
-    assert nu * nv <= MAX_POLES and nu < 1000
+    assert nu * nv <= REGION_POLES and nu < 1000
     assert report["network_max_mm"] < FIT_MM
     assert report["gate_failures"] == []
 
