@@ -29,8 +29,11 @@ FIXTURES = ROOT / "fixtures"
 CORRUPT = FIXTURES / "bad" / "nan-coordinate.hcn"
 FAILING = ROOT / "tests" / "data" / "half_knuckle.hcn"
 TINY = sorted(FIXTURES.glob("tiny_*.hcn"))
-#: every fixture (not the bad ones, in their own folder) and the two odd ones
-INPUTS = [FIXTURES, CORRUPT, FAILING]
+#: the fixtures a batch of the fixture folder leaves out: their conversions take minutes
+#: each and are tested on their own; the batch's rows, limits and resumption do not depend
+#: on the hull
+HEAVY = {"series60_cb070", "type_b", "type_c"}
+FLEET = sorted(p for p in FIXTURES.glob("*.hcn") if p.stem not in HEAVY)
 #: seconds a whole ``hullcad batch`` run of the fixtures may take
 BATCH_S = 1800
 
@@ -45,21 +48,31 @@ def steady(rows: list[dict]) -> list[dict]:
 
 
 @pytest.fixture(scope="module")
+def fleet(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A folder of the fixture hulls but the heavy ones (links to them)."""
+    folder = tmp_path_factory.mktemp("fleet")
+    for path in FLEET:
+        (folder / path.name).symlink_to(path)
+    return folder
+
+
+@pytest.fixture(scope="module")
 def local(
-    tmp_path_factory: pytest.TempPathFactory,
+    fleet: Path, tmp_path_factory: pytest.TempPathFactory
 ) -> tuple[Path, subprocess.CompletedProcess, dict]:
-    """The batch on the local cluster's default workers: OUTDIR, the run, its summary (as
-    written then: later tests run again into the same OUTDIR)."""
+    """The batch of the fleet's folder and the two odd ones on the local cluster's default
+    workers: OUTDIR, the run, its summary (as written then: later tests run again into the
+    same OUTDIR)."""
     out = tmp_path_factory.mktemp("local")
-    result = run_hullcad("batch", *INPUTS, "-o", out, timeout=BATCH_S)
+    result = run_hullcad("batch", fleet, CORRUPT, FAILING, "-o", out, timeout=BATCH_S)
     return out, result, summary(out)
 
 
-def test_rows_and_exit_code_on_every_fixture(local: tuple[Path, subprocess.CompletedProcess, dict]):
+def test_rows_and_exit_code_on_the_fleet(local: tuple[Path, subprocess.CompletedProcess, dict]):
     out, result, written = local
     assert result.returncode == 2, result.stderr  # the corrupt file could not be read
     rows = written["hulls"]
-    fixtures = sorted(FIXTURES.glob("*.hcn"))
+    fixtures = FLEET  # the rows in the folder's order, then the files named
     assert [Path(r["input"]).resolve() for r in rows] == [*fixtures, CORRUPT, FAILING]
     assert all(list(r) == list(COLUMNS) for r in rows)
     for row, path in zip(rows[: len(fixtures)], fixtures, strict=True):
@@ -115,17 +128,17 @@ def test_csv_and_html_hold_the_rows(local: tuple[Path, subprocess.CompletedProce
 
 
 def test_done_hulls_are_skipped_and_exit_codes_follow_the_rows(
-    local: tuple[Path, subprocess.CompletedProcess, dict],
+    local: tuple[Path, subprocess.CompletedProcess, dict], fleet: Path
 ) -> None:
     out, _, _ = local
     # all done before: no conversion
-    failed = run_hullcad("batch", FIXTURES, FAILING, "-o", out, timeout=BATCH_S)
+    failed = run_hullcad("batch", fleet, FAILING, "-o", out, timeout=BATCH_S)
     assert failed.returncode == 4, failed.stderr
     assert summary(out)["converted"] == 0
     assert all(r["cached"] for r in summary(out)["hulls"])
-    passed = run_hullcad("batch", FIXTURES, "-o", out, timeout=BATCH_S)
+    passed = run_hullcad("batch", fleet, "-o", out, timeout=BATCH_S)
     assert passed.returncode == 0, passed.stderr
-    assert summary(out)["counts"] == {"passed": len(list(FIXTURES.glob("*.hcn")))}
+    assert summary(out)["counts"] == {"passed": len(FLEET)}
 
 
 # ------------------------------------------------------------------------------------------

@@ -355,23 +355,25 @@ def strict_failures(report: dict) -> set[str]:
 
 
 @pytest.mark.parametrize(
-    ("fixture", "options"),
+    ("network", "options", "fails"),
     [
-        ("type_a", ["--close", "--mirror"]),
-        # folded patches today (g1 180 degrees: the surface work will change that): exit
-        # 4 exactly while the figures fail, 0 once they pass
-        ("series60_cb070", ["--method", "ga"]),
+        (FIXTURES / "type_a.hcn", ["--close", "--mirror"], False),
+        # a pole budget too small for the hull, and no new layout for it: the patches
+        # stray from the curves (exit 4)
+        (FIXTURES / "type_a.hcn", ["--no-fit-limits", "--max-poles", "16"], True),
     ],
+    ids=["type_a-close-mirror", "type_a-16-poles"],
 )
 def test_convert_exits_4_exactly_when_its_figures_fail(
-    fixture: str, options: list[str], tmp_path: Path
+    network: Path, options: list[str], fails: bool, tmp_path: Path
 ) -> None:
-    # main: exit 0 whatever the figures (series60 --method ga: g1 180 degrees)
+    # exit 4 exactly when a figure fails the strict gate, naming each, and the files written
     import json
 
+    fixture = network.stem
     result = hullcad(
         "convert",
-        str(FIXTURES / f"{fixture}.hcn"),
+        str(network),
         "-o",
         "h.igs",
         "--report",
@@ -382,6 +384,7 @@ def test_convert_exits_4_exactly_when_its_figures_fail(
     assert "Traceback" not in result.stderr, result.stderr
     report = json.loads((tmp_path / "r.json").read_text())  # written either way
     failing = strict_failures(report)
+    assert bool(failing) == fails, failing
     assert result.returncode == (4 if failing else 0), result.stderr
     lines = result.stderr.splitlines()
     assert len(lines) == len(failing)
