@@ -4,11 +4,16 @@ asks for it (conversions are deterministic, and tests do not change their result
 from __future__ import annotations
 
 import inspect
+import os
 import subprocess
 import sys
+import time
+from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
 from typing import Any
+
+import pytest
 
 from hullcad.convert import Conversion, Surfaced, assembled, convert, surfaced
 from hullcad.network import read_network
@@ -60,4 +65,55 @@ def run_hullcad(
         cwd=ROOT,
         timeout=timeout,
         **kwargs,
+    )
+
+
+#: the test of the cadquery side (its own venv: scripts/test_cadquery_extra.sh)
+CADQUERY_TEST = "test_cadquery_extra.py"
+
+
+@dataclass(frozen=True)
+class CadquerySide:
+    """The cadquery side's script, run once per session in the background: its output goes
+    to ``folder/log`` and its exit code to ``folder/rc`` when it ends."""
+
+    folder: Path
+
+    def wait(self, timeout: float) -> tuple[int, str]:
+        """The script's exit code and output, once it has ended."""
+        deadline = time.monotonic() + timeout
+        while not (self.folder / "rc").exists():
+            if time.monotonic() > deadline:
+                raise TimeoutError(f"the cadquery side did not end within {timeout:g} s")
+            time.sleep(1.0)
+        log = (self.folder / "log").read_text(errors="replace")
+        return int((self.folder / "rc").read_text()), log
+
+
+CADQUERY_SIDE = pytest.StashKey[CadquerySide]()
+
+
+def pytest_collection_finish(session: pytest.Session) -> None:
+    """Start the cadquery side's script when its test is to run: its install (downloads,
+    mostly) then runs beside the other tests. Of several xdist workers, the first to get
+    here starts it (one folder per run), and any of them can wait for it."""
+    if not any(item.path.name == CADQUERY_TEST for item in session.items):
+        return
+    # the run's temporary folder (pytest keeps the last few runs' and removes older ones):
+    # each xdist worker has its own below the run's
+    base = session.config._tmp_path_factory.getbasetemp()  # type: ignore[attr-defined]
+    folder = (base.parent if hasattr(session.config, "workerinput") else base) / "cadquery-side"
+    session.config.stash[CADQUERY_SIDE] = CadquerySide(folder)
+    try:
+        folder.mkdir()
+    except FileExistsError:
+        return  # another worker started it
+    env = dict(os.environ, CQ_VENV=str(folder / "cqvenv"), HULLCAD_VENV=sys.prefix)
+    script = ROOT / "scripts" / "test_cadquery_extra.sh"
+    subprocess.Popen(
+        ["bash", "-c", f'bash "{script}" > log 2>&1; echo $? > rc.part && mv rc.part rc'],
+        cwd=folder,
+        env=env,
+        stdin=subprocess.DEVNULL,
+        start_new_session=True,
     )

@@ -190,12 +190,17 @@ def scheduler(tmp_path: Path) -> Iterator[str]:
 
 
 def test_explicit_scheduler_gives_the_same_summary(
-    local: tuple[Path, subprocess.CompletedProcess, dict], scheduler: str, tmp_path: Path
+    local: tuple[Path, subprocess.CompletedProcess, dict],
+    fleet: Path,
+    scheduler: str,
+    tmp_path: Path,
 ) -> None:
-    # the small hulls and the two odd ones: the rows a scheduler makes are what matters, and
-    # every fixture through it again would double the suite's longest test
+    # the small hulls and the two odd ones (as the local run named them): the rows a
+    # scheduler makes are what matters, and the whole fleet through it again would double
+    # the suite's longest test
     out = tmp_path / "remote"
-    inputs = [*TINY, FIXTURES / "wigley.hcn", FIXTURES / "type_a.hcn", CORRUPT, FAILING]
+    small = [fleet / p.name for p in TINY] + [fleet / "wigley.hcn", fleet / "type_a.hcn"]
+    inputs = [*small, CORRUPT, FAILING]
     result = run_hullcad("batch", *inputs, "-o", out, "--scheduler", scheduler, timeout=BATCH_S)
     assert result.returncode == 2, result.stderr
     remote = summary(out)
