@@ -55,14 +55,15 @@ def _assembled(
 
 
 def run_hullcad(
-    *args: str | Path, timeout: float = 600, **kwargs: Any
+    *args: str | Path, timeout: float = 600, cwd: Path = ROOT, **kwargs: Any
 ) -> subprocess.CompletedProcess[str]:
-    """``python -m hullcad ARGS`` in a child, from the repository root, output captured."""
+    """``python -m hullcad ARGS`` in a child (from the repository root unless ``cwd``
+    says), output captured."""
     return subprocess.run(
         [sys.executable, "-m", "hullcad", *map(str, args)],
         capture_output=True,
         text=True,
-        cwd=ROOT,
+        cwd=cwd,
         timeout=timeout,
         **kwargs,
     )

@@ -10,13 +10,12 @@ from __future__ import annotations
 import json
 import math
 import subprocess
-import sys
 from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import conversion_of
+from conftest import conversion_of, run_hullcad
 from OCP.BRep import BRep_Builder, BRep_Tool
 from OCP.BRepAdaptor import BRepAdaptor_Surface
 from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace, BRepBuilderAPI_Transform
@@ -429,13 +428,7 @@ def test_clean_tiling_moved_patch_gap_is_measured(clean: Path, tmp_path: Path) -
 
 def run_check(*args: str | Path) -> subprocess.CompletedProcess[str]:
     """``python -m hullcad check ARGS``."""
-    return subprocess.run(
-        [sys.executable, "-m", "hullcad", "check", *map(str, args)],
-        capture_output=True,
-        text=True,
-        cwd=ROOT,
-        timeout=300,
-    )
+    return run_hullcad("check", *args, timeout=300)
 
 
 def test_cli_json_keys_and_exit_code(converted: dict[str, Converted | str]) -> None:

@@ -12,7 +12,7 @@ from pathlib import Path
 import meshio
 import numpy as np
 import pytest
-from conftest import conversion_of
+from conftest import conversion_of, run_hullcad
 from scipy.spatial import cKDTree
 
 from hullcad.exchange import mirror_y, sew, write_step
@@ -299,13 +299,7 @@ def test_bad_sizes_are_refused(type_a) -> None:
 
 
 def _hexmesh(*args: str | Path, cwd: Path) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "hullcad", "hexmesh", *map(str, args)],
-        capture_output=True,
-        text=True,
-        cwd=cwd,
-        timeout=600,
-    )
+    return run_hullcad("hexmesh", *args, cwd=cwd, timeout=600)
 
 
 def test_cli_json_keys_files_and_plot(type_a, tmp_path: Path) -> None:

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
+from networkx.utils import UnionFind
 from OCP.BRep import BRep_Builder, BRep_Tool
 from OCP.BRepAdaptor import BRepAdaptor_Curve
 from OCP.BRepBuilderAPI import (
@@ -93,27 +94,20 @@ def overused_edges(shape: TopoDS_Shape, tolerance: float) -> list[TopoDS_Edge]:
     forward = np.array([np.concatenate([p, q]) for p, q, _ in ends])
     backward = np.array([np.concatenate([q, p]) for p, q, _ in ends])
     tree = cKDTree(forward)
-    parent = list(range(len(uses)))
-
-    def root(i: int) -> int:
-        while parent[i] != i:
-            parent[i] = parent[parent[i]]
-            i = parent[i]
-        return i
-
+    groups = UnionFind(range(len(uses)))
     radius = 2.0 * tolerance
     for queried in (forward, backward):
         for i, near in enumerate(tree.query_ball_point(queried, radius)):
             for j in near:
-                if j == i or root(i) == root(j):
+                if j == i or groups[i] == groups[j]:
                     continue
                 edge_tol = BRep_Tool.Tolerance_s(uses[i][0]) + BRep_Tool.Tolerance_s(uses[j][0])
                 if _distance(ends[i][2], uses[j][0]) <= radius + edge_tol:
-                    parent[root(i)] = root(j)
+                    groups.union(i, j)
     total: dict[int, int] = {}
     first: dict[int, int] = {}
     for i, (_, n) in enumerate(uses):
-        r = root(i)
+        r = groups[i]
         total[r] = total.get(r, 0) + n
         first.setdefault(r, i)
     return [uses[first[r]][0] for r, n in total.items() if n >= 3]
