@@ -133,10 +133,9 @@ def inspect_shape(
         else (None, [])
     )
     shape_fit = None
-    if net_model is not None:
-        both = net is not None and net.half.max(initial=0) > 0
-        sides = net.sides if net is not None else None
-        shape_fit = shape_figures(faces, net_model, both_halves=both, sides=sides)
+    if net_model is not None and net is not None:  # one is there when the other is
+        both = bool(net.half.max(initial=0) > 0)
+        shape_fit = shape_figures(faces, net_model, both_halves=both, sides=net.sides)
     figures = Figures(
         faces=len(faces),
         expected_faces=len(intent.faces) if intent is not None else None,
