@@ -11,19 +11,21 @@ from __future__ import annotations
 
 import contextlib
 import logging
-import math
 import os
 import re
 import sys
 import warnings
 from collections.abc import Callable, Iterator, Sequence
-from typing import Any, TextIO
+from typing import Any, TextIO, TypeVar
 
 import typer
 from rich.console import Console
 
 from hullcad.errors import HullcadError, NetworkWarning
 from hullcad.network.model import Network
+from hullcad.options import OptionError, checked
+
+T = TypeVar("T")
 
 #: click's base exception (typer vendors click in its newer releases, imports it in older)
 ClickException: type[Exception] = next(
@@ -131,27 +133,15 @@ def progress_bar(title: str, total: float) -> Iterator[Callable[..., None]]:
         bar.update(task, completed=total)
 
 
-def positive(value: float | None) -> float | None:
-    """A typer callback: the option must be a finite number above zero."""
-    if value is not None and not (math.isfinite(value) and value > 0):
-        raise typer.BadParameter(f"{value!r} is not a finite number above zero")
-    return value
+def rule(name: str) -> Callable[[T], T]:
+    """A typer callback: the option keeps its rule (:data:`hullcad.options.RULES`), else
+    click's one line naming the option as it is typed."""
 
-
-def non_negative(value: int | None) -> int | None:
-    """A typer callback: the option must be zero or more."""
-    if value is not None and value < 0:
-        raise typer.BadParameter(f"{value!r} is below zero")
-    return value
-
-
-def one_of(*allowed: str) -> Callable[[str], str]:
-    """A typer callback: the option must be one of ``allowed``."""
-
-    def check(value: str) -> str:
-        if value not in allowed:
-            raise typer.BadParameter(f"{value!r} is not one of {', '.join(allowed)}")
-        return value
+    def check(value: T) -> T:
+        try:
+            return checked(name, value)
+        except OptionError as exc:
+            raise typer.BadParameter(exc.problem) from None
 
     return check
 

@@ -12,7 +12,7 @@ import os
 import time
 from collections import Counter
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from typing import Any
 
 import numpy as np
@@ -38,6 +38,7 @@ from hullcad.exchange.topology import area_and_centre, shape_faces
 from hullcad.finite import dumps, finite
 from hullcad.intent import design_intent
 from hullcad.network import Faces, Network, faces_of
+from hullcad.options import check_all
 from hullcad.partition import Method, Partition, TriangleMode
 from hullcad.partition.names import numbered
 from hullcad.surface.curves import SideCurves
@@ -150,21 +151,40 @@ def sewing_tolerance(network: Network) -> float:
     return sew_rule(float(np.linalg.norm(high - low)))
 
 
+@dataclass(frozen=True)
+class LayoutOptions:
+    """How a network is laid out and its patches fitted: :func:`surfaced`'s options, and so
+    :func:`convert`'s (checked against :data:`hullcad.options.RULES` when made)."""
+
+    method: Method = "exact"
+    #: exact: seconds for the layout
+    time_limit: float = TIME_LIMIT_S
+    triangles: TriangleMode = "split"
+    #: face order / GA seed
+    seed: int | None = None
+    #: every network point and curve sample within this (mm), aiming at FIT_AIM of it
+    fit_tol_mm: float = FIT_MM
+    #: the most poles one region's patch may have
+    max_poles: int = REGION_POLES
+    #: exact: a region that cannot be fitted so is not one patch (the layout solved again)
+    fit_limits: bool = True
+
+    def __post_init__(self) -> None:
+        check_all(**{f.name: getattr(self, f.name) for f in fields(self)})
+
+
 @dataclass(frozen=True, eq=False)
 class Surfaced:
     """A network's layout and its patches: what a conversion computes before it sews; the
     half hull, whatever is then mirrored or closed."""
 
     network: Network
-    method: str
+    options: LayoutOptions
     faces: Faces
     fitted: FittedLayout
     patches: list[Patch]
     #: seconds per stage so far
     seconds: dict[str, float]
-    fit_tol_mm: float
-    max_poles: int
-    fit_limits: bool
 
 
 class _Stages:
@@ -195,30 +215,28 @@ def surfaced(
     network: Network,
     method: Method = "exact",
     *,
-    time_limit: float = TIME_LIMIT_S,
-    triangles: TriangleMode = "split",
-    seed: int | None = None,
     stage: Callable[[str], None] = lambda name: None,
-    fit_tol_mm: float = FIT_MM,
-    max_poles: int = REGION_POLES,
-    fit_limits: bool = True,
+    **options: Any,
 ) -> Surfaced:
-    """The faces, the layout and one patch per region (the options as :func:`convert`'s)."""
+    """The faces, the layout and one patch per region; ``options`` are
+    :class:`LayoutOptions`' fields (an unknown one is a TypeError, a value its rule refuses
+    an OptionError, both before anything is computed)."""
+    chosen = LayoutOptions(method, **options)
     timed = _Stages(network, stage)
     tol = network.tolerances
     found: Faces = timed("faces", lambda: faces_of(network))
-    fit = tol.from_mm(fit_tol_mm) * FIT_AIM
+    fit = tol.from_mm(chosen.fit_tol_mm) * FIT_AIM
     fitted = timed(
         "partition",
         lambda: fitted_layout(
             found,
-            method,
+            chosen.method,
             fit,
-            max_poles,
-            time_limit=time_limit,
-            triangles=triangles,
-            seed=seed,
-            limits=fit_limits,
+            chosen.max_poles,
+            time_limit=chosen.time_limit,
+            triangles=chosen.triangles,
+            seed=chosen.seed,
+            limits=chosen.fit_limits,
         ),
     )
     timed.seconds["partition"] = round(fitted.partition_seconds, 3)
@@ -227,9 +245,7 @@ def surfaced(
         lambda: build_patches(fitted.partition, found, fit, fitted.sides, fitted.fits),
     )
     timed.seconds["surfaces"] = round(timed.seconds["surfaces"] + fitted.fit_seconds, 3)
-    return Surfaced(
-        network, method, found, fitted, patches, timed.seconds, fit_tol_mm, max_poles, fit_limits
-    )
+    return Surfaced(network, chosen, found, fitted, patches, timed.seconds)
 
 
 @one_blas_thread
@@ -237,32 +253,18 @@ def convert(
     network: Network,
     method: Method = "exact",
     *,
-    time_limit: float = TIME_LIMIT_S,
-    triangles: TriangleMode = "split",
-    seed: int | None = None,
     mirror: bool = False,
     close: bool = False,
     stage: Callable[[str], None] = lambda name: None,
-    fit_tol_mm: float = FIT_MM,
-    max_poles: int = REGION_POLES,
-    fit_limits: bool = True,
+    **options: Any,
 ) -> Conversion:
-    """Network to sewn shell (closed into a solid with ``close``); ``stage`` is told each
-    stage's name as it starts. Every network point and curve sample is fitted within
-    ``fit_tol_mm`` (aiming at FIT_AIM of it), each patch with at most ``max_poles`` poles;
-    with ``fit_limits`` (the exact method) a region that cannot be fitted so is not one
-    patch: the layout is solved again without it."""
-    done = surfaced(
-        network,
-        method,
-        time_limit=time_limit,
-        triangles=triangles,
-        seed=seed,
-        stage=stage,
-        fit_tol_mm=fit_tol_mm,
-        max_poles=max_poles,
-        fit_limits=fit_limits,
-    )
+    """Network to sewn shell (closed into a solid with ``close``, the starboard half added
+    with ``mirror``); ``stage`` is told each stage's name as it starts; ``options`` are
+    :class:`LayoutOptions`' fields. Every network point and curve sample is fitted within
+    ``fit_tol_mm``, each patch with at most ``max_poles`` poles; with ``fit_limits`` (the
+    exact method) a region that cannot be fitted so is not one patch: the layout is solved
+    again without it."""
+    done = surfaced(network, method, stage=stage, **options)
     return assembled(done, mirror=mirror, close=close, stage=stage)
 
 
@@ -283,15 +285,15 @@ def assembled(
     tol = network.tolerances
     sew_tol = sewing_tolerance(network)
 
-    def sew_all() -> tuple[SewResult, SewResult]:
+    def sew_all() -> tuple[list[Any], SewResult, SewResult]:
         port = faces_from_surfaces([p.surface for p in patches], sew_tol)
         half = sew(port, sew_tol)
         if not mirror:
-            return half, half
+            return port, half, half
         both = port + faces_from_surfaces_mirrored(port)
-        return half, sew(both, sew_tol)
+        return port, half, sew(both, sew_tol)
 
-    half, sewn = timed("sew", sew_all)
+    port, half, sewn = timed("sew", sew_all)
     closed: Closed | None = None
     if close:
         names = half.face_names([p.name for p in patches])
@@ -300,14 +302,14 @@ def assembled(
         except CloseError as exc:
             raise CloseError(f"{network.source}: cannot close the hull: {exc}") from None
     checks = timed(
-        "check", lambda: conversion_figures(network, found, patches, sewn, sides, mirror)
+        "check", lambda: conversion_figures(network, found, patches, port, sewn, sides, mirror)
     )
     if closed is not None:
         checks.update(closed_figures(network, closed))
     report = {
         "network": network.source,
         "units": network.units,
-        "method": done.method,
+        "method": done.options.method,
         "faces": len(found),
         "regions": len(layout.regions),
         "patches": len(patches),
@@ -315,9 +317,9 @@ def assembled(
         "optimal": layout.optimal,
         "poles": sum(p.surface.NbUPoles() * p.surface.NbVPoles() for p in patches),
         "fit_limits": {
-            "on": done.fit_limits,
-            "fit_tol_mm": done.fit_tol_mm,
-            "max_poles": done.max_poles,
+            "on": done.options.fit_limits,
+            "fit_tol_mm": done.options.fit_tol_mm,
+            "max_poles": done.options.max_poles,
             "layouts": fitted.rounds,
             "forbidden_regions": fitted.forbidden,
             "max_region_faces": fitted.max_faces,

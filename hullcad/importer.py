@@ -19,6 +19,7 @@ import numpy as np
 
 from hullcad.errors import HullcadError, NetworkError
 from hullcad.network.model import Network
+from hullcad.options import RULES
 from hullcad.tolerance import (
     IMPORT_RELATIVE_TOLERANCE,
     MM_PER_UNIT,
@@ -123,8 +124,9 @@ def import_files(
     for unit in (units, source_units):
         if unit is not None and unit not in MM_PER_UNIT:
             raise HullcadError(f"unknown unit {unit!r} ({UNIT_NAMES})")
-    if tolerance is not None and not (np.isfinite(tolerance) and tolerance > 0):
-        raise HullcadError(f"--tolerance must be a positive number, not {tolerance:g}")
+    problem = RULES["tolerance"].problem(tolerance)
+    if problem is not None:
+        raise HullcadError(f"--tolerance {problem}")
     tables = [f for f in files if f.suffix.lower() in TABLE_SUFFIXES]
     if tables:
         if len(files) > 1:

@@ -1,32 +1,52 @@
-"""What the tests share: each fixture hull converted once per test process, whatever module
-asks for it (conversions are deterministic, and tests do not change their results)."""
+"""What the tests share: each fixture hull's patches made once per test run, whatever
+module or xdist worker asks for them, and each conversion assembled once per test process
+(conversions are deterministic, and tests do not change their results)."""
 
 from __future__ import annotations
 
+import copyreg
+import fcntl
+import hashlib
 import inspect
 import os
+import pickle
 import subprocess
 import sys
+import tempfile
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from functools import cache
 from pathlib import Path
 from typing import Any
 
 import pytest
+from OCP.Geom import Geom_BSplineCurve, Geom_BSplineSurface
 
-from hullcad.convert import Conversion, Surfaced, assembled, convert, surfaced
+from hullcad.convert import (
+    Conversion,
+    LayoutOptions,
+    Surfaced,
+    assembled,
+    convert,
+    surfaced,
+)
 from hullcad.network import read_network
+from hullcad.surface.bspline import from_net, to_net
+from hullcad.surface.curves import from_numpy, to_numpy
 
 ROOT = Path(__file__).resolve().parents[1]
 FIXTURES = ROOT / "fixtures"
 
 
-#: convert's keyword defaults: an option given at its default is the same conversion
+#: convert's keyword defaults and its layout options': an option given at its default is
+#: the same conversion
 _DEFAULTS = {
-    name: p.default
-    for name, p in inspect.signature(convert).parameters.items()
-    if p.default is not inspect.Parameter.empty
+    **{
+        name: p.default
+        for name, p in inspect.signature(convert).parameters.items()
+        if p.default is not inspect.Parameter.empty
+    },
+    **{f.name: f.default for f in fields(LayoutOptions)},
 }
 #: the options that shape what is done with the patches, not the patches
 _ASSEMBLY = ("mirror", "close")
@@ -42,9 +62,46 @@ def conversion_of(name: str, **options: Any) -> Conversion:
     return _assembled(name, layout, assembly)
 
 
+# a layout's patches cross between test processes as pickles: OCCT's B-spline curves and
+# surfaces as their numpy arrays (exact: the same poles, knots and degrees)
+copyreg.pickle(Geom_BSplineCurve, lambda c: (from_numpy, to_numpy(c)))
+copyreg.pickle(Geom_BSplineSurface, lambda s: (from_net, (to_net(s),)))
+
+
 @cache
 def _surfaced(name: str, layout: tuple[tuple[str, Any], ...]) -> Surfaced:
-    return surfaced(read_network(FIXTURES / f"{name}.hcn"), **dict(layout))
+    """The hull's patches: made once per test run, whichever xdist worker asks first (the
+    others wait for it and read them back), then kept by each process."""
+    key = hashlib.sha256(repr((name, layout)).encode()).hexdigest()[:16]
+    path = _shared_folder() / "surfaced" / f"{name}-{key}.pickle"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path.with_suffix(".lock"), "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)  # released when the file is closed
+        if path.exists():
+            return pickle.loads(path.read_bytes())
+        done = surfaced(read_network(FIXTURES / f"{name}.hcn"), **dict(layout))
+        part = path.with_suffix(".part")
+        part.write_bytes(pickle.dumps(done))
+        part.rename(path)
+        return done
+
+
+#: the folder every process of one test run shares (set when pytest configures it)
+_SHARED: list[Path] = []
+
+
+def _shared_folder() -> Path:
+    if not _SHARED:  # imported outside pytest (a script): a folder of this process's own
+        _SHARED.append(Path(tempfile.mkdtemp(prefix="hullcad-tests-")))
+    return _SHARED[0]
+
+
+@pytest.hookimpl(trylast=True)  # after the tmp_path plugin has made its factory
+def pytest_configure(config: pytest.Config) -> None:
+    """Note the run's temporary folder (pytest keeps the last few runs' and removes older
+    ones); each xdist worker has its own below the run's, which all of them share."""
+    base = config._tmp_path_factory.getbasetemp()  # type: ignore[attr-defined]
+    _SHARED[:] = [base.parent if hasattr(config, "workerinput") else base]
 
 
 @cache
@@ -100,10 +157,7 @@ def pytest_collection_finish(session: pytest.Session) -> None:
     here starts it (one folder per run), and any of them can wait for it."""
     if not any(item.path.name == CADQUERY_TEST for item in session.items):
         return
-    # the run's temporary folder (pytest keeps the last few runs' and removes older ones):
-    # each xdist worker has its own below the run's
-    base = session.config._tmp_path_factory.getbasetemp()  # type: ignore[attr-defined]
-    folder = (base.parent if hasattr(session.config, "workerinput") else base) / "cadquery-side"
+    folder = _shared_folder() / "cadquery-side"
     session.config.stash[CADQUERY_SIDE] = CadquerySide(folder)
     try:
         folder.mkdir()

@@ -355,7 +355,10 @@ def test_manifests_set_options_per_hull(tmp_path: Path) -> None:
     [
         ("input,colour\nx.hcn,red\n", "hulls.csv:2: unknown column 'colour'"),
         ("input,close\nx.hcn,maybe\n", "hulls.csv:2: close must be true or false, not 'maybe'"),
-        ("input,timeout\nx.hcn,-1\n", "hulls.csv:2: timeout must be positive, not '-1'"),
+        (
+            "input,timeout\nx.hcn,-1\n",
+            "hulls.csv:2: timeout -1.0 is not a finite number above zero",
+        ),
         ("input,method\nx.hcn,best\n", "method 'best' is not one of"),
         ("close\nyes\n", "hulls.csv:2: no 'input'"),
     ],

@@ -16,16 +16,18 @@ from hullcad.surface.fit import BandedCholesky
 from hullcad.surface.project import project
 
 
-@pytest.fixture(scope="module")
-def net() -> SurfaceNet:
-    """A wavy bicubic-by-quadratic surface on uneven knots, one of them double."""
+@pytest.fixture(scope="module", params=["polynomial", "rational"])
+def net(request: pytest.FixtureRequest) -> SurfaceNet:
+    """A wavy bicubic-by-quadratic surface on uneven knots, one of them double; polynomial,
+    or rational with uneven weights (a NURBS surface of another tool)."""
     rng = np.random.default_rng(3)
     uk = np.array([0, 0, 0, 0, 0.15, 0.2, 0.5, 0.5, 0.8, 1, 1, 1, 1.0])
     vk = np.array([0, 0, 0, 0.3, 0.35, 0.7, 1, 1, 1.0])
     nu, nv = len(uk) - 4, len(vk) - 3
     gu, gv = np.meshgrid(np.linspace(0, 10, nu), np.linspace(0, 6, nv), indexing="ij")
     poles = np.stack([gu, gv, np.sin(gu / 3) + 0.2 * rng.normal(size=gu.shape)], axis=-1)
-    return SurfaceNet(poles, uk, vk, 3, 2)
+    weights = rng.uniform(0.4, 2.5, gu.shape) if request.param == "rational" else None
+    return SurfaceNet(poles, uk, vk, 3, 2, weights)
 
 
 def test_derivatives_match_occ(net: SurfaceNet) -> None:
@@ -41,10 +43,17 @@ def test_derivatives_match_occ(net: SurfaceNet) -> None:
         mine = [d[0, 0, k], d[1, 0, k], d[0, 1, k], d[2, 0, k], d[0, 2, k], d[1, 1, k]]
         for a, b in zip(occ, mine, strict=True):
             np.testing.assert_allclose(b, a, atol=1e-9)
-    np.testing.assert_allclose(
-        net.basis(u, v, 1, 0) @ net.poles.reshape(-1, 3), d[1, 0], atol=1e-12
-    )
-    np.testing.assert_array_equal(to_net(surface).poles, net.poles)
+    back = to_net(surface)
+    np.testing.assert_array_equal(back.poles, net.poles)
+    assert back.rational == net.rational
+    if net.weights is None:
+        np.testing.assert_allclose(
+            net.basis(u, v, 1, 0) @ net.poles.reshape(-1, 3), d[1, 0], atol=1e-12
+        )
+    else:
+        np.testing.assert_array_equal(back.weights, net.weights)
+        with pytest.raises(ValueError, match="rational"):
+            net.basis(u, v)
 
 
 def test_knot_insertion_keeps_the_surface(net: SurfaceNet) -> None:

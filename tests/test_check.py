@@ -529,3 +529,25 @@ def test_network_distances_on_a_rational_surface() -> None:
     assert np.allclose(distances[:7], 0.0, atol=1e-6)
     assert np.allclose(distances[7:], 1.0, atol=1e-6)
     assert touched.all()
+
+
+def test_truth_samples_a_rational_surface_on_it() -> None:
+    # the true-surface measure reads a NURBS model's faces with their weights: samples of a
+    # quarter cylinder lie on it, and a point 1 mm off is 1 mm away
+    from OCP.Geom import Geom_CylindricalSurface, Geom_RectangularTrimmedSurface
+    from OCP.GeomConvert import GeomConvert
+    from OCP.gp import gp_Ax3
+
+    from hullcad.check.truth import NetsSurface
+
+    cylinder = Geom_CylindricalSurface(gp_Ax3(), 1000.0)
+    nurbs = GeomConvert.SurfaceToBSplineSurface_s(
+        Geom_RectangularTrimmedSurface(cylinder, 0.0, math.pi / 2, 0.0, 500.0)
+    )
+    surface = NetsSurface.of_faces([BRepBuilderAPI_MakeFace(nurbs, 1e-6).Face()], scale=2.0)
+    samples = surface.sample(400)
+    radius = np.hypot(samples.points[:, 0], samples.points[:, 1])
+    assert np.allclose(radius, 2000.0, atol=1e-6)
+    assert samples.weights.sum() == pytest.approx(math.pi / 2 * 2000.0 * 1000.0, rel=1e-3)
+    off = np.array([[2001.0 * math.cos(0.7), 2001.0 * math.sin(0.7), 500.0]])
+    assert surface.distance(off)[0] == pytest.approx(1.0, abs=1e-6)

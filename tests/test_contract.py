@@ -14,6 +14,7 @@ import contextlib
 import io
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -653,6 +654,46 @@ def test_option_values_are_checked(
     net = str(FIXTURES / "tiny_quad.hcn")
     result = invoke(*[net if a == "NET" else str(tmp_path / a) if "." in a else a for a in args])
     assert fragment in refused(result, "Invalid value"), result.err
+    assert list(tmp_path.iterdir()) == []
+
+
+#: (option, a value its rule refuses, the command and flag that take it)
+REFUSED = [
+    ("method", "best", ["partition", "NET", "--method"]),
+    ("triangles", "many", ["convert", "NET", "-o", "h.igs", "--triangles"]),
+    ("time_limit", 0.0, ["partition", "NET", "--time-limit"]),
+    ("seed", -1, ["partition", "NET", "--seed"]),
+    ("fit_tol_mm", float("inf"), ["convert", "NET", "-o", "h.igs", "--fit-tol-mm"]),
+    ("max_poles", 0, ["convert", "NET", "-o", "h.igs", "--max-poles"]),
+    ("gate", "lax", ["check", "h.stp", "--gate"]),
+]
+
+
+@pytest.mark.parametrize(("name", "value", "args"), REFUSED, ids=[r[0] for r in REFUSED])
+def test_one_rule_per_option_for_every_caller(
+    name: str, value: object, args: list[str], tmp_path: Path
+) -> None:
+    """The command line, a batch manifest's options and the Python API refuse a value with
+    the same words: one rule per option (``hullcad.options``), before any computation."""
+    from hullcad.batch.jobs import BatchError, HullOptions, validate
+    from hullcad.check.gates import limits
+    from hullcad.convert import surfaced
+    from hullcad.network import read_network
+    from hullcad.options import RULES, OptionError
+
+    problem = RULES[name].problem(value)
+    assert problem is not None
+    net = str(FIXTURES / "tiny_quad.hcn")
+    cli = [net if a == "NET" else str(tmp_path / a) if "." in a else a for a in args]
+    assert f"': {problem} (see" in refused(invoke(*cli, str(value)), "Invalid value")
+    if name in HullOptions.__dataclass_fields__:
+        with pytest.raises(BatchError, match=re.escape(f"hulls.csv:2: {name} {problem}")):
+            validate(HullOptions(**{name: value}), "hulls.csv:2")
+    with pytest.raises(OptionError, match=re.escape(f"{name} {problem}")):
+        if name == "gate":
+            limits(str(value))
+        else:
+            surfaced(read_network(FIXTURES / "tiny_quad.hcn"), **{name: value})
     assert list(tmp_path.iterdir()) == []
 
 

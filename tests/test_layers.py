@@ -14,7 +14,17 @@ PACKAGE = Path(__file__).resolve().parents[1] / "hullcad"
 #: the pipeline's layers, lowest first: a module may import from its own layer and below
 LAYERS: tuple[tuple[str, ...], ...] = (
     # the package's own __init__ holds only its version
-    ("__init__", "errors", "tolerance", "atomic", "formats", "threads", "highs", "finite"),
+    (
+        "__init__",
+        "errors",
+        "tolerance",
+        "options",
+        "atomic",
+        "formats",
+        "threads",
+        "highs",
+        "finite",
+    ),
     ("interop",),
     ("outputs", "figures"),
     ("network",),

@@ -292,7 +292,7 @@ def test_a_build123d_shell_meshes_like_its_shape(type_a_conversion) -> None:
 
 
 def test_bad_sizes_are_refused(type_a) -> None:
-    with pytest.raises(MeshError, match="positive"):
+    with pytest.raises(MeshError, match="above zero"):
         hexagonal(type_a, 0.0)
     with pytest.raises(MeshError, match="more than"):
         hexagonal(type_a, 1e-5)

@@ -179,7 +179,7 @@ def test_the_registry_holds_every_method_once() -> None:
     found = faces_of(
         read_network(Path(__file__).resolve().parents[1] / "fixtures" / "tiny_quad.hcn")
     )
-    with pytest.raises(ValueError, match="unknown triangle mode 'degenrate'"):
+    with pytest.raises(ValueError, match="triangles 'degenrate' is not one of split, degenerate"):
         partition(found, "split", triangles="degenrate")  # type: ignore[arg-type]
-    with pytest.raises(ValueError, match="unknown method 'best'"):
+    with pytest.raises(ValueError, match="method 'best' is not one of split, recursive"):
         partition(found, "best")  # type: ignore[arg-type]

@@ -327,8 +327,9 @@ def test_a_moved_patch_fails_the_gate_by_name() -> None:
         *conversion.patches[1:],
     ]
     tol = sewing_tolerance(network)
-    sewn = sew(faces_from_surfaces([p.surface for p in patches], tol), tol)
-    figures = conversion_figures(network, conversion.faces, patches, sewn, conversion.sides)
+    port = faces_from_surfaces([p.surface for p in patches], tol)
+    sewn = sew(port, tol)
+    figures = conversion_figures(network, conversion.faces, patches, port, sewn, conversion.sides)
     failures = self_failures(figures)
     named = {line.split(" ")[0] for line in failures}
     assert named == {"max_gap_mm", "free_edges_gaps"}, failures

@@ -19,6 +19,7 @@ from typing import Any
 from hullcad import __version__
 from hullcad.errors import HullcadError
 from hullcad.formats import NETWORK_SUFFIXES
+from hullcad.options import POSITIVE, RULES, OptionError, check_all
 from hullcad.tolerance import TIME_LIMIT_S
 
 #: seconds a hull's task may run before it is stopped and reported as a timeout
@@ -168,16 +169,11 @@ def _entry(manifest: Path, where: int, row: Mapping[str, Any]) -> Entry:
 
 
 def validate(options: HullOptions, place: str = "") -> HullOptions:
-    """``options``, or a :class:`BatchError` naming the first value no stage accepts."""
-    from hullcad.check.gates import GATES
-    from hullcad.partition import METHODS, TRIANGLE_MODES
-
-    allowed = {"method": METHODS, "gate": tuple(GATES), "triangles": TRIANGLE_MODES}
-    for name, choices in allowed.items():
-        value = getattr(options, name)
-        if value not in choices:
-            where = f"{place}: " if place else ""
-            raise BatchError(f"{where}{name} {value!r} is not one of {', '.join(choices)}")
+    """``options``, or a :class:`BatchError` naming the first value its rule refuses."""
+    try:
+        check_all(**{f.name: getattr(options, f.name) for f in fields(options)})
+    except OptionError as exc:
+        raise BatchError(f"{place}: {exc}" if place else str(exc)) from None
     return options
 
 
@@ -206,8 +202,9 @@ def _number(place: str, name: str, value: Any) -> float:
         number = float(value)
     except (TypeError, ValueError):
         raise BatchError(f"{place}: {name} must be a number, not {value!r}") from None
-    if not number > 0:
-        raise BatchError(f"{place}: {name} must be positive, not {value!r}")
+    problem = RULES.get(name, POSITIVE).problem(number)
+    if problem is not None:
+        raise BatchError(f"{place}: {name} {problem}")
     return number
 
 

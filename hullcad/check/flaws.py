@@ -107,15 +107,15 @@ def network_distances(
     ``touch``). Lengths in the faces' units (``recheck`` and ``touch`` in mm by default).
 
     Every point is measured on every face that could be nearest (its nearest grid sample
-    within the face's grid step of the best distance so far): on a polynomial B-spline face
-    by vectorised local projection, which gives a point of the face, so the distance is
-    never too small (points still farther than ``recheck`` are then looked for globally); on
-    any other face (a cap's plane within its outline, NURBS) by OCCT's extrema.
+    within the face's grid step of the best distance so far): on a whole B-spline face
+    (NURBS too) by vectorised local projection, which gives a point of the face, so the
+    distance is never too small (points still farther than ``recheck`` are then looked for
+    globally); on any other face (a cap's plane within its outline) by OCCT's extrema.
     """
     grids = [_face_grid(f) for f in faces]
     near = np.array([cKDTree(g).query(points)[0] for g, _ in grids]).reshape(len(faces), -1)
     steps = np.array([step for _, step in grids])
-    nets = [_polynomial_net(f) for f in faces]
+    nets = [_whole_net(f) for f in faces]
     best = np.full(len(points), np.inf)
     owner = np.full(len(points), -1)
     group = np.zeros(len(points), int) if group is None else group
@@ -145,16 +145,13 @@ def network_distances(
     return Nearest(best, owner, touched)
 
 
-def _polynomial_net(face: TopoDS_Face) -> SurfaceNet | None:
-    """The pole net of a face that is a whole polynomial, non-periodic B-spline surface,
-    which the vectorised projection takes; None for any other face (planes, NURBS,
+def _whole_net(face: TopoDS_Face) -> SurfaceNet | None:
+    """The pole net of a face that is a whole non-periodic B-spline surface (rational or
+    not), which the vectorised projection takes; None for any other face (planes,
     periodic, and trimmed faces, whose surface reaches beyond them)."""
     surface = BRep_Tool.Surface_s(face)
     if not isinstance(surface, Geom_BSplineSurface) or (
-        surface.IsURational()
-        or surface.IsVRational()
-        or surface.IsUPeriodic()
-        or surface.IsVPeriodic()
+        surface.IsUPeriodic() or surface.IsVPeriodic()
     ):
         return None
     u0, u1, v0, v1 = surface.Bounds()

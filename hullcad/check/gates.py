@@ -4,13 +4,11 @@ from __future__ import annotations
 
 import json
 from dataclasses import dataclass, field, fields
-from typing import Any, Literal, get_args
+from typing import Any, get_args
 
 from hullcad.check.figures import Figures
+from hullcad.options import Gate, checked
 from hullcad.tolerance import Tolerances
-
-Gate = Literal["strict", "pdq"]
-
 
 #: (field, "<=" or "==", limit) per gate: a limit that is a name is that field of the
 #: :class:`~hullcad.tolerance.Tolerances` graded by; a figure not measured (None: no
@@ -42,8 +40,7 @@ assert set(GATES) == set(get_args(Gate)), "GATES and Gate name the same gates"
 
 def limits(gate: str, tolerances: Tolerances | None = None) -> tuple[tuple[str, str, float], ...]:
     """``gate``'s criteria with the limits of ``tolerances`` (the defaults if None)."""
-    if gate not in GATES:
-        raise ValueError(f"gate must be one of {', '.join(GATES)}, not {gate!r}")
+    checked("gate", gate)
     tol = tolerances or Tolerances()
     return tuple(
         (name, op, float(getattr(tol, limit)) if isinstance(limit, str) else limit)

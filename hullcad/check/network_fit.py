@@ -4,11 +4,13 @@ polycurve, measured as the file check measures a file's faces
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
+from OCP.TopoDS import TopoDS_Face
 
 from hullcad.check.flaws import network_distances as face_distances
 from hullcad.check.locate import RECHECK_MM
-from hullcad.exchange.shell import faces_from_surfaces
 from hullcad.network.faces import Faces
 from hullcad.surface.patch import Patch
 
@@ -22,12 +24,14 @@ def network_points(faces: Faces) -> np.ndarray:
     return np.array(list(index), dtype=float).reshape(-1, 3)
 
 
-def network_distances(faces: Faces, patches: list[Patch]) -> tuple[np.ndarray, dict[str, float]]:
-    """Distance of each network point to the nearest patch, and per patch the largest
-    distance of the points nearest to it (model units)."""
+def network_distances(
+    faces: Faces, patches: list[Patch], patch_faces: Sequence[TopoDS_Face]
+) -> tuple[np.ndarray, dict[str, float]]:
+    """Distance of each network point to the nearest patch (its face in ``patch_faces``,
+    in the patches' order), and per patch the largest distance of the points nearest to it
+    (model units)."""
     tol = faces.graph.network.tolerances
-    shell = faces_from_surfaces([p.surface for p in patches], tol.point)
-    nearest = face_distances(shell, network_points(faces), recheck=tol.from_mm(RECHECK_MM))
+    nearest = face_distances(patch_faces, network_points(faces), recheck=tol.from_mm(RECHECK_MM))
     per_patch: dict[str, float] = {p.name: 0.0 for p in patches}
     for d, k in zip(nearest.distance, nearest.face, strict=True):
         if k >= 0:

@@ -11,13 +11,14 @@ that a gate grades (the file check's record), :func:`self_failures` the failing 
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import replace
 from typing import Any
 
 import numpy as np
 from OCP.BRepAdaptor import BRepAdaptor_Curve
 from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt
-from OCP.TopoDS import TopoDS_Shape
+from OCP.TopoDS import TopoDS_Face, TopoDS_Shape
 
 from hullcad.check.curve_index import CurveIndex, curve_index, on_curves
 from hullcad.check.figures import Figures
@@ -128,13 +129,15 @@ def conversion_figures(
     network: Network,
     found: Faces,
     patches: list[Patch],
+    port: Sequence[TopoDS_Face],
     sewn: SewResult,
     sides: SideCurves,
     mirror: bool = False,
 ) -> dict:
-    """Shell and fit figures for the report (lengths in mm)."""
+    """Shell and fit figures for the report (lengths in mm); ``port`` holds each patch's
+    face, in the patches' order."""
     tol = network.tolerances
-    distances, per_patch = network_distances(found, patches)
+    distances, per_patch = network_distances(found, patches, port)
     joints = seams(found, patches, sides)
     return {
         "shell_faces": len(sewn.faces),

@@ -64,15 +64,10 @@ def curve_samples(network: Network, sides: SideCurves | None = None) -> np.ndarr
 
 
 def bspline_nets(faces: Sequence[TopoDS_Face]) -> list[SurfaceNet]:
-    """The polynomial B-spline surfaces among the faces (a hull's patches; caps are not)."""
-    nets = []
-    for face in faces:
-        surface = BRep_Tool.Surface_s(face)
-        if isinstance(surface, Geom_BSplineSurface) and not (
-            surface.IsURational() or surface.IsVRational()
-        ):
-            nets.append(to_net(surface))
-    return nets
+    """The B-spline surfaces among the faces, rational ones too (a hull's patches; caps,
+    planes, are not)."""
+    surfaces = (BRep_Tool.Surface_s(face) for face in faces)
+    return [to_net(s) for s in surfaces if isinstance(s, Geom_BSplineSurface)]
 
 
 def shape_figures(

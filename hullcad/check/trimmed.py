@@ -39,7 +39,7 @@ class ModelSurface:
         trsf.SetScale(gp_Pnt(0.0, 0.0, 0.0), scale)
         self.faces = [TopoDS.Face(BRepBuilderAPI_Transform(f, trsf, True).Shape()) for f in faces]
         self.nets = [
-            to_net(s) if isinstance(s, Geom_BSplineSurface) and not s.IsURational() else None
+            to_net(s) if isinstance(s, Geom_BSplineSurface) else None
             for s in (BRep_Tool.Surface_s(f) for f in self.faces)
         ]
 

@@ -134,7 +134,7 @@ def grid_samples(net: SurfaceNet, count: int) -> Samples:
 
 
 def face_nets(faces: Sequence[TopoDS_Face]) -> list[SurfaceNet]:
-    """The polynomial B-spline surfaces of the faces (whole, untrimmed)."""
+    """The B-spline surfaces of the faces (whole, untrimmed; rational ones too)."""
     nets = []
     for face in faces:
         surface = BRep_Tool.Surface_s(face)
@@ -145,13 +145,11 @@ def face_nets(faces: Sequence[TopoDS_Face]) -> list[SurfaceNet]:
 
 
 class NetsSurface:
-    """Untrimmed polynomial B-spline surfaces (a shell's faces, or a hull model's), scaled
+    """Untrimmed B-spline surfaces (a shell's faces, or a hull model's), scaled
     by ``scale``: sampled by area, measured to by projection onto the nearest faces."""
 
     def __init__(self, nets: Sequence[SurfaceNet], scale: float = 1.0) -> None:
-        self.nets = [
-            SurfaceNet(n.poles * scale, n.uknots, n.vknots, n.udegree, n.vdegree) for n in nets
-        ]
+        self.nets = [n.scaled(scale) for n in nets]
 
     @staticmethod
     def of_faces(faces: Sequence[TopoDS_Face], scale: float = 1.0) -> NetsSurface:

@@ -9,11 +9,9 @@ from typing import Annotated
 import typer
 
 from hullcad.batch.jobs import DEFAULT_MEMORY_MB, DEFAULT_TIMEOUT_S
-from hullcad.check.gates import GATES
 from hullcad.cli_support import (
     one_line,
-    one_of,
-    positive,
+    rule,
 )
 from hullcad.commands.common import (
     FindOpt,
@@ -33,7 +31,7 @@ def batch_cmd(
     ],
     outdir: Annotated[Path, typer.Option("-o", "--outdir", help="folder for the hulls' files")],
     check: Annotated[bool, typer.Option(help="read IGES and STEP back and grade them")] = True,
-    gate: Annotated[str, typer.Option(help="strict or pdq", callback=one_of(*GATES))] = "strict",
+    gate: Annotated[str, typer.Option(help="strict or pdq", callback=rule("gate"))] = "strict",
     close: Annotated[bool, typer.Option(help="cap each hull into a solid")] = False,
     mirror: Annotated[bool, typer.Option(help="add the starboard half")] = False,
     method: MethodOpt = "exact",
@@ -47,10 +45,13 @@ def batch_cmd(
         str | None, typer.Option(help="an existing Dask scheduler, e.g. tcp://host:8786")
     ] = None,
     timeout: Annotated[
-        float, typer.Option(help="seconds a hull may take", callback=positive)
+        float, typer.Option(help="seconds a hull may take", callback=rule("timeout"))
     ] = DEFAULT_TIMEOUT_S,
     memory_limit: Annotated[
-        float, typer.Option(help="peak resident MB a hull's process may reach", callback=positive)
+        float,
+        typer.Option(
+            help="peak resident MB a hull's process may reach", callback=rule("memory_mb")
+        ),
     ] = DEFAULT_MEMORY_MB,
     find_intersections: FindOpt = False,
 ) -> None:

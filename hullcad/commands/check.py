@@ -7,11 +7,9 @@ from typing import Annotated, Any
 
 import typer
 
-from hullcad.check.gates import GATES
 from hullcad.cli_support import (
-    one_of,
-    positive,
     progress_bar,
+    rule,
     with_progress,
 )
 from hullcad.commands.common import (
@@ -39,7 +37,7 @@ def check_cmd(
         Path | None,
         typer.Option(help="the network it was made from (.hcn or .json)", readable=False),
     ] = None,
-    gate: Annotated[str, typer.Option(help="strict or pdq", callback=one_of(*GATES))] = "strict",
+    gate: Annotated[str, typer.Option(help="strict or pdq", callback=rule("gate"))] = "strict",
     json_out: JsonOpt = False,
     plot_path: PlotOpt = None,
     lines_path: Annotated[
@@ -133,7 +131,7 @@ def hexmesh_cmd(
         typer.Option(
             help="lattice spacing s in the input's model units (a network's UNITS, the length "
             "unit a STEP/IGES file declares): hexagons s across, sides s/sqrt(3)",
-            callback=positive,
+            callback=rule("size"),
         ),
     ],
     out: Annotated[

@@ -14,12 +14,11 @@ from rich.table import Table
 
 from hullcad import __version__
 from hullcad.cli_support import (
-    one_of,
-    positive,
+    rule,
 )
 from hullcad.network import Network, read_network
 from hullcad.outputs import FIGURES, Output, output
-from hullcad.partition import METHODS, TRIANGLE_MODES
+from hullcad.partition import METHODS
 
 app = typer.Typer(
     add_completion=False,
@@ -45,13 +44,11 @@ MethodOpt = Annotated[
     str,
     typer.Option(
         help=", ".join(METHODS[:-1]) + " or " + METHODS[-1],
-        callback=one_of(*METHODS),
+        callback=rule("method"),
     ),
 ]
-TimeLimitOpt = Annotated[float, typer.Option(help="exact: seconds", callback=positive)]
-TrianglesOpt = Annotated[
-    str, typer.Option(help="split or degenerate", callback=one_of(*TRIANGLE_MODES))
-]
+TimeLimitOpt = Annotated[float, typer.Option(help="exact: seconds", callback=rule("time_limit"))]
+TrianglesOpt = Annotated[str, typer.Option(help="split or degenerate", callback=rule("triangles"))]
 
 
 def _version(value: bool) -> None:

@@ -8,7 +8,7 @@ from typing import Annotated, Any
 import typer
 
 from hullcad.cli_support import (
-    positive,
+    rule,
     with_progress,
 )
 from hullcad.commands.common import (
@@ -87,11 +87,12 @@ def convert_cmd(
     fit_tol_mm: Annotated[
         float,
         typer.Option(
-            help="every network point and curve sample within this (mm)", callback=positive
+            help="every network point and curve sample within this (mm)",
+            callback=rule("fit_tol_mm"),
         ),
     ] = FIT_MM,
     max_poles: Annotated[
-        int, typer.Option(help="poles one patch may have at most", callback=positive)
+        int, typer.Option(help="poles one patch may have at most", callback=rule("max_poles"))
     ] = REGION_POLES,
     fit_limits: Annotated[
         bool,

@@ -9,7 +9,7 @@ from typing import Annotated
 import typer
 
 from hullcad.cli_support import (
-    non_negative,
+    rule,
 )
 from hullcad.commands.common import (
     FindOpt,
@@ -72,7 +72,7 @@ def partition_cmd(
         int, typer.Option(help="recursive: depth of combinations, 1 to 8", min=1, max=8)
     ] = 3,
     seed: Annotated[
-        int | None, typer.Option(help="face order / GA seed", callback=non_negative)
+        int | None, typer.Option(help="face order / GA seed", callback=rule("seed"))
     ] = None,
     time_limit: TimeLimitOpt = TIME_LIMIT_S,
     triangles: TrianglesOpt = "split",

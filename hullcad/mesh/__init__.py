@@ -21,6 +21,7 @@ from hullcad.mesh.model import HexMesh, Triangulation
 from hullcad.mesh.quality import Quality, quality
 from hullcad.mesh.som import Schedule, som
 from hullcad.mesh.write import write_obj, write_vtu
+from hullcad.options import RULES
 from hullcad.threads import one_blas_thread
 
 #: refuse sizes that would give more cells than this
@@ -53,8 +54,9 @@ def hexagonal(shape: Any, size: float) -> HexMesh:
     """The honeycomb mesh of ``shape``'s faces (a TopoDS_Shape or build123d shape) with
     lattice spacing ``size`` (model units): hexagons about ``size`` across their flats, sides
     about size / sqrt(3), nodes shared along the shell's edges."""
-    if not size > 0 or size == float("inf"):
-        raise MeshError(f"size must be a positive length, not {size!r}")
+    problem = RULES["size"].problem(size)
+    if problem is not None:
+        raise MeshError(f"size {problem}")
     geometry = ShellGeometry(shape)
     expected = expected_cells(geometry, size)
     if expected > MAX_CELLS:

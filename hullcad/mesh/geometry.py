@@ -1,16 +1,15 @@
 """A shell's faces and edges as numpy: batched surface points and derivatives, edge curves.
 
 Meshing evaluates surfaces at hundreds of thousands of parameters, so each face's surface
-(any OCCT surface, converted to a B-spline when it is not one) is held as poles, weights and
-knots and evaluated in batches: the non-zero basis functions come from scipy, derivatives
-from the derivative nets (differences of poles), rational surfaces in homogeneous form.
+(any OCCT surface, converted to a B-spline when it is not one) is held as the surface
+package's pole net (weights too, when rational) and evaluated and projected onto in batches
+by its kernel.
 Edges stay OCCT curves: there are few edge points and they must lie exactly on the edge.
 """
 
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -26,42 +25,17 @@ from OCP.TopoDS import TopoDS_Edge, TopoDS_Face, TopoDS_Shape
 
 from hullcad.errors import HullcadError
 from hullcad.exchange.topology import as_topods, edges_of, shape_faces
-from hullcad.surface.bspline import basis_ders
-
-#: points per chunk of a batched evaluation (bounds the gathered-poles array to ~50 MB)
-CHUNK = 32768
+from hullcad.surface.bspline import to_net
+from hullcad.surface.project import refine
 
 
 class MeshError(HullcadError):
     """A shape that cannot be meshed, as one line naming the face or edge."""
 
 
-@dataclass(frozen=True, eq=False)
-class _Basis:
-    """One direction of a B-spline: flat knots and degree; non-zero basis values in batch."""
-
-    knots: np.ndarray
-    degree: int
-
-    @property
-    def domain(self) -> tuple[float, float]:
-        return float(self.knots[self.degree]), float(self.knots[-self.degree - 1])
-
-    def values(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """First pole index (n,), the degree + 1 non-zero basis values and their derivatives
-        (the surface package's kernel: rational surfaces are weighted by the caller)."""
-        span, ders = basis_ders(self.knots, self.degree, x, 1)
-        return span - self.degree, ders[:, 0], ders[:, 1]
-
-
-def _contract(bu: np.ndarray, bv: np.ndarray, window: np.ndarray) -> np.ndarray:
-    """Sum over the window of bu[a] bv[b] poles[a, b]: (n, a), (n, b), (n, a * b, k) -> (n, k)."""
-    weights = (bu[:, :, None] * bv[:, None, :]).reshape(len(bu), 1, -1)
-    return np.matmul(weights, window)[:, 0, :]
-
-
 class FaceSurface:
-    """A face's surface for batched evaluation: points, first derivatives, projection."""
+    """A face's surface for batched evaluation: points, first derivatives, projection (on
+    the surface package's kernel and projection, rational surfaces included)."""
 
     def __init__(self, face: TopoDS_Face, index: int) -> None:
         self.index = index
@@ -78,17 +52,7 @@ class FaceSurface:
             surface.SetUNotPeriodic()
         if surface.IsVPeriodic():
             surface.SetVNotPeriodic()
-        nu, nv = surface.NbUPoles(), surface.NbVPoles()
-        hom = np.empty((nu, nv, 4))
-        for i in range(nu):
-            for j in range(nv):
-                w = surface.Weight(i + 1, j + 1)
-                hom[i, j, :3] = np.array(surface.Pole(i + 1, j + 1).Coord()) * w
-                hom[i, j, 3] = w
-        self.u = _Basis(_sequence(surface.UKnotSequence()), surface.UDegree())
-        self.v = _Basis(_sequence(surface.VKnotSequence()), surface.VDegree())
-        self._hom = hom.reshape(-1, 4)
-        self._nv = nv
+        self.net = to_net(surface)
         umin, umax, vmin, vmax = _uv_bounds(face)
         self.bounds = np.array([[umin, vmin], [umax, vmax]])
 
@@ -98,60 +62,20 @@ class FaceSurface:
 
     def points(self, uv: np.ndarray) -> np.ndarray:
         """Surface points (n, 3) at parameters (n, 2), clamped into the domain."""
-        return self.evaluate(uv, derivatives=False)[0]
+        uv = self.clamp(np.asarray(uv, float).reshape(-1, 2))
+        return self.net.evaluate(uv[:, 0], uv[:, 1])
 
-    def evaluate(
-        self, uv: np.ndarray, derivatives: bool = True
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def evaluate(self, uv: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Points, d/du and d/dv (each (n, 3)) at ``uv`` (n, 2), clamped into the domain."""
         uv = self.clamp(np.asarray(uv, float).reshape(-1, 2))
-        n = len(uv)
-        p, su, sv = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3))
-        for start in range(0, n, CHUNK):
-            sl = slice(start, start + CHUNK)
-            iu, nu, du = self.u.values(uv[sl, 0])
-            iv, nv, dv = self.v.values(uv[sl, 1])
-            rows = (iu[:, None] + np.arange(nu.shape[1]))[:, :, None] * self._nv
-            window = self._hom[(rows + (iv[:, None] + np.arange(nv.shape[1]))[:, None, :])]
-            n = len(iu)
-            window = window.reshape(n, -1, 4)
-            h = _contract(nu, nv, window)
-            w = h[:, 3:]
-            p[sl] = h[:, :3] / w
-            if derivatives:
-                hu = _contract(du, nv, window)
-                hv = _contract(nu, dv, window)
-                su[sl] = (hu[:, :3] - hu[:, 3:] * p[sl]) / w
-                sv[sl] = (hv[:, :3] - hv[:, 3:] * p[sl]) / w
-        return p, su, sv
+        d = self.net.derivatives(uv[:, 0], uv[:, 1], 1)
+        return d[0, 0], d[1, 0], d[0, 1]
 
     def grid(self, u: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Points, d/du and d/dv (each (len(u) * len(v), 3), u slowest) on the tensor grid
-        of ``u`` and ``v``: two dense matrix products instead of a window per point."""
-        nu_poles = self._hom.shape[0] // self._nv
-        hom = self._hom.reshape(nu_poles, self._nv, 4)
-
-        def dense(basis: _Basis, x: np.ndarray, poles: int) -> tuple[np.ndarray, np.ndarray]:
-            first, values, slopes = basis.values(x)
-            cols = first[:, None] + np.arange(values.shape[1])
-            rows = np.repeat(np.arange(len(x))[:, None], values.shape[1], axis=1)
-            b, d = np.zeros((len(x), poles)), np.zeros((len(x), poles))
-            b[rows, cols], d[rows, cols] = values, slopes
-            return b, d
-
-        bu, du = dense(self.u, np.asarray(u, float), nu_poles)
-        bv, dv = dense(self.v, np.asarray(v, float), self._nv)
-        flat = hom.reshape(nu_poles, -1)
-        along_u = (bu @ flat).reshape(len(bu), self._nv, 4)
-        slope_u = (du @ flat).reshape(len(bu), self._nv, 4)
-
-        def across(b: np.ndarray, a: np.ndarray) -> np.ndarray:
-            return np.matmul(b[None], a).reshape(-1, 4)  # (i, j, k) with u slowest
-
-        h, hu, hv = across(bv, along_u), across(bv, slope_u), across(dv, along_u)
-        w = h[:, 3:]
-        p = h[:, :3] / w
-        return p, (hu[:, :3] - hu[:, 3:] * p) / w, (hv[:, :3] - hv[:, 3:] * p) / w
+        of ``u`` and ``v``."""
+        gu, gv = np.meshgrid(np.asarray(u, float), np.asarray(v, float), indexing="ij")
+        return self.evaluate(np.stack([gu.ravel(), gv.ravel()], axis=1))
 
     def extended(self, uv: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """As :meth:`evaluate`, the surface continued beyond its box by its tangent planes
@@ -192,12 +116,13 @@ class FaceSurface:
         return -n if self.reversed else n
 
     def project(self, uv: np.ndarray, targets: np.ndarray, iterations: int = 3) -> np.ndarray:
-        """Parameters of the surface points nearest ``targets``, by Gauss-Newton from ``uv``."""
-        uv = self.clamp(np.asarray(uv, float).reshape(-1, 2)).copy()
-        for _ in range(iterations):
-            p, su, sv = self.evaluate(uv)
-            uv = self.clamp(uv + tangent_step(su, sv, targets - p))
-        return uv
+        """Parameters of the surface points nearest ``targets``, by at most ``iterations``
+        Gauss-Newton steps from ``uv`` within the face's box."""
+        uv = self.clamp(np.asarray(uv, float).reshape(-1, 2))
+        (u0, v0), (u1, v1) = self.bounds
+        box = (float(u0), float(u1), float(v0), float(v1))
+        u, v = refine(self.net, np.asarray(targets, float), uv[:, 0], uv[:, 1], iterations, box)
+        return np.stack([u, v], axis=1)
 
 
 def tangent_step(su: np.ndarray, sv: np.ndarray, d: np.ndarray) -> np.ndarray:

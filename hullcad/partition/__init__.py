@@ -9,10 +9,11 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any, Literal, get_args
+from typing import Any, get_args
 
 from hullcad.errors import NetworkError
 from hullcad.network.faces import Faces
+from hullcad.options import Method, checked
 from hullcad.partition.exact import exact
 from hullcad.partition.genetic import GAParameters, genetic
 from hullcad.partition.joint import joint
@@ -21,7 +22,6 @@ from hullcad.partition.recursive import recursive
 from hullcad.partition.split import split
 from hullcad.tolerance import TIME_LIMIT_S
 
-Method = Literal["split", "recursive", "ga", "joint", "exact"]
 TRIANGLE_MODES: tuple[str, ...] = get_args(TriangleMode)
 
 
@@ -60,15 +60,13 @@ def partition(faces: Faces, method: Method = "exact", **options: Any) -> Partiti
     """Run one method (:data:`REGISTRY`) with its :class:`Options`. ``forbid`` (exact only):
     face sets no region may hold all of; ``max_faces`` (exact only): the most a region holds.
     A network that encloses no face is refused
-    (:class:`NetworkError`): there is nothing to partition; an unknown method or triangle
-    mode is a ValueError naming the ones there are."""
-    if method not in REGISTRY:
-        raise ValueError(f"unknown method {method!r}; one of {', '.join(METHODS)}")
+    (:class:`NetworkError`): there is nothing to partition; a value the options' rules
+    refuse (an unknown method or triangle mode, a time limit of zero) is an
+    :class:`~hullcad.options.OptionError` (a ValueError) naming the option."""
     chosen = Options(**options)
-    if chosen.triangles not in TRIANGLE_MODES:
-        raise ValueError(
-            f"unknown triangle mode {chosen.triangles!r}; one of {', '.join(TRIANGLE_MODES)}"
-        )
+    checked("method", method)
+    for name in ("triangles", "time_limit", "seed"):
+        checked(name, getattr(chosen, name))
     if not faces.faces:
         raise NetworkError(
             "the polycurves enclose no face (do they cross, with the crossings tagged?)",

@@ -9,9 +9,9 @@ from __future__ import annotations
 
 from collections import Counter
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import Any
 
-TriangleMode = Literal["split", "degenerate"]
+from hullcad.options import TriangleMode
 
 
 def patch_cost(sides: int, triangles: TriangleMode = "split") -> int:

@@ -1,17 +1,18 @@
 """B-spline surfaces as numpy arrays: vectorised evaluation, derivatives, knot insertion.
 
-Fitting, projection and the checks evaluate thousands of points at a time, so the basis
-functions and their derivatives are computed for whole arrays of parameters at once (the
-algorithms A2.1 and A2.3 of Piegl and Tiller's NURBS Book); OCP holds only the result.
+Fitting, projection, the checks and the mesher evaluate thousands of points at a time, so the
+basis functions and their derivatives are computed for whole arrays of parameters at once
+(the algorithms A2.1 and A2.3 of Piegl and Tiller's NURBS Book), rational surfaces in
+homogeneous form (A4.4); OCP holds only the result.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from math import factorial
+from math import comb, factorial
 
 import numpy as np
-from OCP.collections import Array1_double, Array1_int, Array2_gp_Pnt
+from OCP.collections import Array1_double, Array1_int, Array2_double, Array2_gp_Pnt
 from OCP.Geom import Geom_BSplineSurface
 from OCP.gp import gp_Pnt
 from scipy.sparse import csr_matrix
@@ -111,13 +112,19 @@ CHUNK = 1 << 16
 
 @dataclass(frozen=True, eq=False)
 class SurfaceNet:
-    """A non-rational B-spline surface as arrays: poles (nu, nv, 3), knots with multiplicity."""
+    """A B-spline surface as arrays: poles (nu, nv, 3), knots with multiplicity, and weights
+    (nu, nv) when it is rational (None: polynomial, which fitting needs)."""
 
     poles: np.ndarray
     uknots: np.ndarray
     vknots: np.ndarray
     udegree: int
     vdegree: int
+    weights: np.ndarray | None = None
+
+    @property
+    def rational(self) -> bool:
+        return self.weights is not None
 
     @property
     def bounds(self) -> tuple[float, float, float, float]:
@@ -149,12 +156,15 @@ class SurfaceNet:
     def _derivatives(self, u: np.ndarray, v: np.ndarray, nder: int) -> np.ndarray:
         bases = self._bases(u, v, nder)
         flat = self.poles.reshape(-1, 3)
+        if self.weights is not None:  # homogeneous poles (w P, w)
+            w = self.weights.reshape(-1, 1)
+            flat = np.hstack([flat * w, w])
         layout = self._layout(bases)
-        out = np.zeros((nder + 1, nder + 1, len(bases[0]), 3))
+        out = np.zeros((nder + 1, nder + 1, len(bases[0]), flat.shape[1]))
         for k in range(nder + 1):
             for ll in range(nder + 1 - k):
                 out[k, ll] = self._sparse(bases, k, ll, layout) @ flat
-        return out
+        return out if self.weights is None else _rational(out, nder)
 
     def _layout(self, bases: tuple[np.ndarray, ...]) -> tuple[np.ndarray, np.ndarray]:
         """The CSR column indices and row starts of the basis matrices at the points of
@@ -205,31 +215,71 @@ class SurfaceNet:
         return np.divide(n, size, out=np.zeros_like(n), where=size > 0)
 
     def basis(self, u: np.ndarray, v: np.ndarray, du: int = 0, dv: int = 0) -> csr_matrix:
-        """Sparse B with d^(du+dv) S / du^du dv^dv (u_k, v_k) = B[k] @ poles.reshape(-1, 3)."""
+        """Sparse B with d^(du+dv) S / du^du dv^dv (u_k, v_k) = B[k] @ poles.reshape(-1, 3)
+        (linear in the poles: polynomial surfaces only)."""
+        if self.weights is not None:
+            raise ValueError("a rational surface is not linear in its poles")
         return self._sparse(self._bases(u, v, max(du, dv)), du, dv)
 
     def with_poles(self, poles: np.ndarray) -> SurfaceNet:
-        return SurfaceNet(poles, self.uknots, self.vknots, self.udegree, self.vdegree)
+        return SurfaceNet(poles, self.uknots, self.vknots, self.udegree, self.vdegree, self.weights)
+
+    def scaled(self, factor: float) -> SurfaceNet:
+        """The same surface scaled about the origin (the weights are unchanged)."""
+        return self.with_poles(self.poles * factor)
 
     def insert(self, direction: str, t: float) -> SurfaceNet:
         """The same surface with knot ``t`` inserted once in ``direction`` ("u" or "v")."""
-        if direction == "u":
-            knots, poles = insert_knot(self.uknots, self.udegree, self.poles, t, axis=0)
-            return SurfaceNet(poles, knots, self.vknots, self.udegree, self.vdegree)
-        knots, poles = insert_knot(self.vknots, self.vdegree, self.poles, t, axis=1)
-        return SurfaceNet(poles, self.uknots, knots, self.udegree, self.vdegree)
+        axis = 0 if direction == "u" else 1
+        knots = self.uknots if axis == 0 else self.vknots
+        degree = self.udegree if axis == 0 else self.vdegree
+        net = self.poles
+        if self.weights is not None:  # inserted in homogeneous form
+            net = np.concatenate([self.poles * self.weights[..., None], self.weights[..., None]], 2)
+        knots, net = insert_knot(knots, degree, net, t, axis=axis)
+        poles, weights = (
+            (net, None) if self.weights is None else (net[..., :3] / net[..., 3:], net[..., 3])
+        )
+        uk, vk = (knots, self.vknots) if axis == 0 else (self.uknots, knots)
+        return SurfaceNet(poles, uk, vk, self.udegree, self.vdegree, weights)
+
+
+def _rational(hom: np.ndarray, nder: int) -> np.ndarray:
+    """Derivatives of a rational surface from those of its homogeneous form (A4.4): ``hom``
+    (k, l, m, 4) holds d^(k+l) (w S, w) / du^k dv^l."""
+    a, w = hom[..., :3], hom[..., 3:]
+    out = np.zeros_like(a)
+    for k in range(nder + 1):
+        for ll in range(nder + 1 - k):
+            v = a[k, ll].copy()
+            for j in range(1, ll + 1):
+                v -= comb(ll, j) * w[0, j] * out[k, ll - j]
+            for i in range(1, k + 1):
+                v -= comb(k, i) * w[i, 0] * out[k - i, ll]
+                for j in range(1, ll + 1):
+                    v -= comb(k, i) * comb(ll, j) * w[i, j] * out[k - i, ll - j]
+            out[k, ll] = v / w[0, 0]
+    return out
 
 
 def to_net(surface: Geom_BSplineSurface) -> SurfaceNet:
-    """The surface's poles and flat knot vectors (it must not be rational)."""
+    """The surface's poles, flat knot vectors and weights (when rational)."""
     nu, nv = surface.NbUPoles(), surface.NbVPoles()
     poles = np.empty((nu, nv, 3))
+    weights = np.ones((nu, nv))
     for i in range(nu):
         for j in range(nv):
             p = surface.Pole(i + 1, j + 1)
             poles[i, j] = (p.X(), p.Y(), p.Z())
+            weights[i, j] = surface.Weight(i + 1, j + 1)
+    rational = surface.IsURational() or surface.IsVRational()
     return SurfaceNet(
-        poles, _flat(surface, "U"), _flat(surface, "V"), surface.UDegree(), surface.VDegree()
+        poles,
+        _flat(surface, "U"),
+        _flat(surface, "V"),
+        surface.UDegree(),
+        surface.VDegree(),
+        weights if rational else None,
     )
 
 
@@ -258,4 +308,10 @@ def from_net(net: SurfaceNet) -> Geom_BSplineSurface:
             poles.SetValue(i + 1, j + 1, gp_Pnt(*map(float, net.poles[i, j])))
     uk, um = _unflat(net.uknots)
     vk, vm = _unflat(net.vknots)
-    return Geom_BSplineSurface(poles, uk, vk, um, vm, net.udegree, net.vdegree)
+    if net.weights is None:
+        return Geom_BSplineSurface(poles, uk, vk, um, vm, net.udegree, net.vdegree)
+    weights = Array2_double(1, nu, 1, nv)
+    for i in range(nu):
+        for j in range(nv):
+            weights.SetValue(i + 1, j + 1, float(net.weights[i, j]))
+    return Geom_BSplineSurface(poles, weights, uk, vk, um, vm, net.udegree, net.vdegree)

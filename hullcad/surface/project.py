@@ -102,15 +102,21 @@ def project(
 
 
 def refine(
-    net: SurfaceNet, points: np.ndarray, u: np.ndarray, v: np.ndarray
+    net: SurfaceNet,
+    points: np.ndarray,
+    u: np.ndarray,
+    v: np.ndarray,
+    rounds: int = ROUNDS,
+    bounds: tuple[float, float, float, float] | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Gauss-Newton steps towards each point's foot, clamped to the domain, halved while
-    they do not bring the point closer."""
-    u0, u1, v0, v1 = net.bounds
+    """Gauss-Newton steps towards each point's foot, clamped to the domain (or to a face's
+    ``bounds`` within it), halved while they do not bring the point closer; at most
+    ``rounds`` of them (a mesher's few, from points already near their feet)."""
+    u0, u1, v0, v1 = net.bounds if bounds is None else bounds
     u, v = np.clip(u, u0, u1), np.clip(v, v0, v1)
     span = max(u1 - u0, v1 - v0)
     active = np.ones(len(points), dtype=bool)
-    for _ in range(ROUNDS):
+    for _ in range(rounds):
         idx = np.flatnonzero(active)
         if not len(idx):
             break

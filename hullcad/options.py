@@ -1,0 +1,88 @@
+"""The options the commands take, and the one rule each keeps: checked here for the command
+line, a batch manifest and the Python API alike, so a value one accepts the others accept.
+
+The choices are the Literal types themselves (the partition's registry and the gate table
+assert that they name the same methods and gates).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Literal, TypeVar, get_args
+
+Method = Literal["split", "recursive", "ga", "joint", "exact"]
+TriangleMode = Literal["split", "degenerate"]
+Gate = Literal["strict", "pdq"]
+
+T = TypeVar("T")
+
+
+class OptionError(ValueError):
+    """An option's value its rule refuses: ``problem`` says why without the option's name
+    (the command line names it its own way), the message with it."""
+
+    def __init__(self, name: str, problem: str) -> None:
+        super().__init__(f"{name} {problem}")
+        self.name = name
+        self.problem = problem
+
+
+@dataclass(frozen=True)
+class Rule:
+    """One of ``choices``, or a finite number above zero (``positive``) or at least zero."""
+
+    choices: tuple[str, ...] = ()
+    positive: bool = False
+    non_negative: bool = False
+
+    def problem(self, value: object) -> str | None:
+        """Why ``value`` breaks the rule, or None (None itself: an option left unset)."""
+        if value is None:
+            return None
+        if self.choices:
+            if value not in self.choices:
+                return f"{value!r} is not one of {', '.join(self.choices)}"
+            return None
+        if not isinstance(value, int | float) or isinstance(value, bool):
+            return f"{value!r} is not a number"
+        if self.positive and not (math.isfinite(value) and value > 0):
+            return f"{value!r} is not a finite number above zero"
+        if self.non_negative and value < 0:
+            return f"{value!r} is below zero"
+        return None
+
+
+POSITIVE = Rule(positive=True)
+NON_NEGATIVE = Rule(non_negative=True)
+
+#: every checked option, by its Python name
+RULES: dict[str, Rule] = {
+    "method": Rule(choices=get_args(Method)),
+    "triangles": Rule(choices=get_args(TriangleMode)),
+    "gate": Rule(choices=get_args(Gate)),
+    "time_limit": POSITIVE,
+    "seed": NON_NEGATIVE,
+    "fit_tol_mm": POSITIVE,
+    "max_poles": POSITIVE,
+    "size": POSITIVE,
+    "tolerance": POSITIVE,
+    "sew_tolerance": POSITIVE,
+    "timeout": POSITIVE,
+    "memory_mb": POSITIVE,
+}
+
+
+def checked(name: str, value: T) -> T:
+    """``value``, or an :class:`OptionError` saying why option ``name`` cannot take it."""
+    problem = RULES[name].problem(value)
+    if problem is not None:
+        raise OptionError(name, problem)
+    return value
+
+
+def check_all(**values: object) -> None:
+    """Every option given that has a rule, checked in the order given."""
+    for name, value in values.items():
+        if name in RULES:
+            checked(name, value)
