@@ -40,8 +40,8 @@ def _not_yet(name: str, figure: str, limit: float, today: str) -> object:
 
 #: (fixture, figure, limit in mm): the issue's
 LIMITS = [
-    _not_yet("wigley", "max", 0.01, "1.3 mm (the lean sides' knots follow the interpolant)"),
-    _not_yet("wigley", "rms", 0.01, "0.075 mm"),
+    ("wigley", "max", 0.01),
+    ("wigley", "rms", 0.01),
     _not_yet("type_a", "max", 1.0, "3.0 mm, near the stem at the centre plane"),
     ("type_a", "rms", 0.2),
     _not_yet("type_a_plus", "max", 1.0, "2.6 mm, near the stem at the centre plane"),
@@ -57,14 +57,15 @@ def test_shell_is_the_true_surface(name: str, figure: str, limit: float) -> None
     assert getattr(d, figure) <= limit, d.summary()
 
 
-@pytest.mark.xfail(strict=True, reason="issue 14: Wigley's patch has 1,224 poles, the limit 100")
 def test_wigley_is_lean() -> None:
     assert conversion_of("wigley").report["poles"] <= 100
 
 
 def test_measure_sees_a_surface_moved_off_the_truth() -> None:
     # the same measure on the shell moved 5 mm outboard reports the 5 mm both ways (give or
-    # take what the shell was off before)
+    # take what the shell was off before, and what the samples see of a shift along y: 5 mm
+    # times the cosine of the hull's slope there, 1.1 um 82 mm below the sheer at midship
+    # where the largest is found)
     result = conversion_of("wigley")
     mm = result.network.tolerances.mm_per_unit
     truth = ParametricSurface(hull("wigley").surface, mm)
@@ -73,7 +74,7 @@ def test_measure_sees_a_surface_moved_off_the_truth() -> None:
     before = measure(NetsSurface(nets, mm), truth, 5_000)
     after = measure(NetsSurface(moved, mm), truth, 5_000)
     for way in ("true_to_shell", "shell_to_true"):
-        assert abs(getattr(after, way).max - 5.0) <= before.max + 1e-6
+        assert abs(getattr(after, way).max - 5.0) <= before.max + 5e-3
     assert after.rms > 4.0 > 10 * before.rms
 
 

@@ -17,6 +17,7 @@ from hullcad.surface.bspline import SurfaceNet, span_samples
 from hullcad.surface.conditions import Condition, field_angles, plane_conditions
 from hullcad.surface.continuity import ACROSS
 from hullcad.surface.envelope import FREE, Bounds
+from hullcad.surface.fairness import WEAK_BUBBLE
 from hullcad.surface.fit import FitBudgetError, fit_interior, solve_mb
 from hullcad.surface.project import project
 from hullcad.surface.rounds import (
@@ -97,9 +98,10 @@ def _step(
         normals=normals,
         weights=weights,
         bounds=bounds,
+        bubble=fitted.bubble,
     )
     proj = project(net, points, start=(fitted.u, fitted.v))
-    return Fitted(net, proj.u, proj.v, proj.distance)
+    return Fitted(net, proj.u, proj.v, proj.distance, bubble=fitted.bubble)
 
 
 def adapt(
@@ -118,8 +120,11 @@ def adapt(
     faces, :mod:`hullcad.surface.filler`) FILLER_WEIGHT each, estimates that are fitted but
     not held to the tolerance. Knots go where points are missed, in u, in v or both, which
     ever a trial fit shows gains the most per pole added: a bilge missed everywhere along
-    the hull wants knots across it, not along it. Along sides with ``conditions`` (a seam's
-    tangent planes), knots are also added where the patch turns away from the field."""
+    the hull wants knots across it, not along it. Before any knot, a patch that misses
+    points is fitted once more with WEAK_BUBBLE of thin-plate energy, and taken so if that
+    alone makes it meet them (the full share's bend was what missed: Wigley's one bicubic
+    span). Along sides with ``conditions`` (a seam's tangent planes), knots are also added
+    where the patch turns away from the field."""
     conditions = conditions or []
     first = fitted
     checked = len(points) if checked is None else checked
@@ -139,6 +144,12 @@ def adapt(
         try:
             fitted = corrected(fitted, points, first, conditions, weights, bounds)
             bad = held & (fitted.distance > tolerance)
+            if round_ == 0 and bad.any() and fitted.bubble > WEAK_BUBBLE:
+                # less thin-plate energy, where that alone makes the patch meet its points
+                weak = replace(fitted, bubble=WEAK_BUBBLE)
+                weak = corrected(weak, points, first, conditions, weights, bounds)
+                if not (held & (weak.distance > tolerance)).any():
+                    fitted, bad = weak, np.zeros_like(bad)
             along = _off_field(fitted.net, first.net, conditions) if round_ < FIELD_ROUNDS else []
             if not bad.any() and not along:
                 break
@@ -212,7 +223,14 @@ def _refined(
         trial = _insert(_insert(fitted, "u", add_u), "v", add_v)
         planes = plane_conditions(trial.net, first.net, conditions) if conditions else None
         net = fit_interior(
-            trial.net, points, trial.u, trial.v, planes, weights=weights, bounds=bounds
+            trial.net,
+            points,
+            trial.u,
+            trial.v,
+            planes,
+            weights=weights,
+            bounds=bounds,
+            bubble=fitted.bubble,
         )
         at = np.linalg.norm(net.evaluate(trial.u, trial.v) - points, axis=1)
         gain = (before - _excess(Fitted(net, trial.u, trial.v, at), tolerance)) / added

@@ -2,20 +2,25 @@
 
 Below the lowest curve, beyond the largest half-breadth, across the centre plane of a half
 hull, above the highest curve, aft or forward of the curves' ends: a patch that goes there
-is not the designer's hull. The fit keeps every interior pole at or above the lowest curve,
-within the largest half-breadth and, for a half hull, off the far side of the centre plane,
-so the patch (in its poles' convex hull) does too; and below the highest curve and within
-the curves' ends, each but for a margin (ENVELOPE_ENDS_SHARE of the box: a patch may round a
-stem a little). A patch past that margin is not one region's patch (:mod:`feasible`).
+is not the designer's hull. The fit keeps the patch at or above the lowest curve, within
+the largest half-breadth and, for a half hull, off the far side of the centre plane; and
+below the highest curve and within the curves' ends, each but for a margin
+(ENVELOPE_ENDS_SHARE of the box: a patch may round a stem a little). It checks the patch at
+BOUND_SAMPLES a knot span (:func:`keep_to`) and, in the spans that leave the box, holds the
+interior poles beyond it at its bounds, so those spans keep inside (their poles' convex
+hull); elsewhere the poles may stand off the surface, beyond the box, as a curved hull's
+do. A patch past the margin is not one region's patch (:mod:`feasible`).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
+from scipy.sparse import csr_matrix
 
-from hullcad.surface.bspline import SurfaceNet
+from hullcad.surface.bspline import SurfaceNet, span_samples
 from hullcad.surface.curves import SideCurves
 from hullcad.tolerance import ENVELOPE_ENDS_SHARE
 
@@ -23,6 +28,13 @@ from hullcad.tolerance import ENVELOPE_ENDS_SHARE
 Bounds = tuple[tuple[float | None, float | None], ...]
 #: no bounds on any coordinate
 FREE: Bounds = ((None, None), (None, None), (None, None))
+
+#: surface samples per knot span (each way) at which a fit checks that the patch keeps to
+#: its bounds: a multiple of the shape check's (``check.shape.ENVELOPE_SAMPLES``, 6), so
+#: it sees every sample the check sweeps
+BOUND_SAMPLES = 12
+#: a sample counts as beyond a bound past this share of the patch's size (rounding)
+BOUND_EPS = 1e-9
 
 
 @dataclass(frozen=True)
@@ -105,3 +117,56 @@ def envelope(sides: SideCurves, slack: float) -> Envelope:
 def ends_margin(points: np.ndarray) -> float:
     """How far beyond the top and the ends of the curves' ``points`` a shell may go."""
     return ENVELOPE_ENDS_SHARE * float(np.linalg.norm(np.ptp(points, axis=0)))
+
+
+@dataclass(frozen=True)
+class Samples:
+    """A patch's surface at its bound samples as a function of its interior poles: the
+    samples are ``at @ interior + base``; a sample beyond a bound by more than ``eps``
+    leaves it."""
+
+    at: csr_matrix
+    base: np.ndarray
+    eps: float
+
+    def near(
+        self, interior: np.ndarray, c: int, low: float | None, high: float | None
+    ) -> np.ndarray:
+        """The interior poles (mask) of the spans whose samples leave the bounds in
+        coordinate ``c``: the poles those samples depend on."""
+        values = self.at @ interior[:, c] + self.base[:, c]
+        leave = np.zeros(len(values), dtype=bool)
+        if low is not None:
+            leave |= values < low - self.eps
+        if high is not None:
+            leave |= values > high + self.eps
+        if not leave.any():
+            return np.zeros(self.at.shape[1], dtype=bool)
+        return np.asarray(abs(self.at[leave]).sum(axis=0)).ravel() > 0
+
+
+@lru_cache(maxsize=16)
+def _bound_basis(
+    uknots: bytes, vknots: bytes, udegree: int, vdegree: int, nu: int, nv: int
+) -> csr_matrix:
+    """The basis at BOUND_SAMPLES per knot span each way (the same for every fit of a
+    patch's knots, so made once for them)."""
+    ku, kv = np.frombuffer(uknots), np.frombuffer(vknots)
+    gu = span_samples(ku, BOUND_SAMPLES)
+    gv = span_samples(kv, BOUND_SAMPLES)
+    uu, vv = np.meshgrid(gu, gv, indexing="ij")
+    net = SurfaceNet(np.zeros((nu, nv, 3)), ku, kv, udegree, vdegree)
+    return net.basis(uu.ravel(), vv.ravel())
+
+
+def keep_to(
+    net: SurfaceNet, inner: np.ndarray, fixed: np.ndarray, bounds: Bounds
+) -> Samples | None:
+    """The patch's samples as a function of its interior poles (``inner``, the rest
+    ``fixed``), or None without bounds."""
+    if all(low is None and high is None for low, high in bounds):
+        return None
+    nu, nv, _ = net.poles.shape
+    b = _bound_basis(net.uknots.tobytes(), net.vknots.tobytes(), net.udegree, net.vdegree, nu, nv)
+    size = float(np.ptp(net.poles.reshape(-1, 3), axis=0).max())
+    return Samples(csr_matrix(b[:, inner]), b[:, ~inner] @ fixed, BOUND_EPS * max(size, 1e-300))

@@ -13,6 +13,10 @@ from hullcad.surface.bspline import SurfaceNet, basis_ders
 
 #: the thin-plate share of the fairness energy (by typical entries), against the bubble
 BUBBLE = 1e-3
+#: the share a patch is fitted with when that alone makes it meet its points: a trace that
+#: keeps the energy definite (the bubble) without bending the surface from its data (the
+#: full share holds Wigley's one bicubic span 0.25 mm off its analytic hull, this 0.3 um)
+WEAK_BUBBLE = 1e-6
 
 
 def lengths(net: SurfaceNet) -> tuple[float, float]:
@@ -56,32 +60,36 @@ def thin_plate(net: SurfaceNet) -> csr_matrix:
     return _plate(gu, gv, su, sv)
 
 
-def curvature_variation(net: SurfaceNet) -> csr_matrix:
+def curvature_variation(net: SurfaceNet, bubble: float = BUBBLE) -> csr_matrix:
     """K with poles . K poles the integral of the squared third derivatives along the
     parameter lines (S_uuu and S_vvv, parameters scaled to lengths along the sides): zero on
     surfaces quadratic in each parameter, so a bulge that is the same from one section to
     the next costs nothing (the thin-plate energy flattens it between the curves: pillows)
-    and Wigley's biquadratic hull is fair as it is. A little thin-plate energy (BUBBLE of
-    it) is added: alone, the third-order energy does not see the bubble u(1-u)v(1-v), which
-    vanishes on the sides, so a patch with nothing inside could fold through it."""
+    and Wigley's biquadratic hull is fair as it is. A little thin-plate energy (``bubble``
+    of it, BUBBLE by default) is added: alone, the third-order energy does not see the
+    bubble u(1-u)v(1-v), which vanishes on the sides, so a patch with nothing inside could
+    fold through it. The thin-plate energy bends every curved surface from its data, so a
+    patch that meets its points only with less of it takes WEAK_BUBBLE (:mod:`adapt`)."""
     lu, lv = lengths(net)
     u0, u1, v0, v1 = net.bounds
     su, sv = lu / (u1 - u0), lv / (v1 - v0)
     # the energy depends on the knots and the side lengths only, which stay the same over
     # a patch's parameter corrections (its sides never move): made once for them
-    return _variation(net.uknots.tobytes(), net.vknots.tobytes(), net.udegree, net.vdegree, su, sv)
+    return _variation(
+        net.uknots.tobytes(), net.vknots.tobytes(), net.udegree, net.vdegree, su, sv, bubble
+    )
 
 
 @lru_cache(maxsize=64)
 def _variation(
-    uknots: bytes, vknots: bytes, udegree: int, vdegree: int, su: float, sv: float
+    uknots: bytes, vknots: bytes, udegree: int, vdegree: int, su: float, sv: float, bubble: float
 ) -> csr_matrix:
     ku, kv = np.frombuffer(uknots), np.frombuffer(vknots)
     gu = [gram(ku, udegree, d) for d in range(4)]
     gv = [gram(kv, vdegree, d) for d in range(4)]
     energy = csr_matrix((kron(gu[3], gv[0]) / su**6 + kron(gu[0], gv[3]) / sv**6) * (su * sv))
     plate = _plate(gu, gv, su, sv)
-    return csr_matrix(energy + BUBBLE * typical(energy) / max(typical(plate), 1e-300) * plate)
+    return csr_matrix(energy + bubble * typical(energy) / max(typical(plate), 1e-300) * plate)
 
 
 def _plate(gu: list[csr_matrix], gv: list[csr_matrix], su: float, sv: float) -> csr_matrix:

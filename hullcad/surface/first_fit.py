@@ -152,11 +152,13 @@ def held_between(
             again = True
             c, h = len(quad.interior), quad.checked
             quad = replace(quad, between=np.concatenate([quad.between, dense[miss]]))
-            start = Fitted(
-                fitted.net,
-                np.concatenate([fitted.u[:h], proj.u[miss], fitted.u[h:]]),
-                np.concatenate([fitted.v[:h], proj.v[miss], fitted.v[h:]]),
-                np.concatenate([fitted.distance[:h], proj.distance[miss], fitted.distance[h:]]),
+            start = replace(
+                fitted,
+                u=np.concatenate([fitted.u[:h], proj.u[miss], fitted.u[h:]]),
+                v=np.concatenate([fitted.v[:h], proj.v[miss], fitted.v[h:]]),
+                distance=np.concatenate(
+                    [fitted.distance[:h], proj.distance[miss], fitted.distance[h:]]
+                ),
             )
             quads[j] = quad
             fits[j] = adapt(

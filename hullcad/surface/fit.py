@@ -23,8 +23,8 @@ from scipy.sparse.linalg import splu
 
 from hullcad.errors import HullcadError
 from hullcad.surface.bspline import SurfaceNet
-from hullcad.surface.envelope import FREE, Bounds
-from hullcad.surface.fairness import curvature_variation, typical
+from hullcad.surface.envelope import FREE, Bounds, Samples, keep_to
+from hullcad.surface.fairness import BUBBLE, curvature_variation, typical
 from hullcad.tolerance import PATCH_POLES, SOLVE_MB
 
 #: weight of the fairness energy against matching the points, relative (by trace)
@@ -91,14 +91,20 @@ def fit_interior(
     normals: np.ndarray | None = None,
     weights: np.ndarray | None = None,
     bounds: Bounds = FREE,
+    bubble: float = BUBBLE,
 ) -> SurfaceNet:
-    """Interior poles near ``points`` at (u, v), fair, and meeting ``planes`` exactly.
-    With ``normals`` (the surface's at each point's foot) the distance is measured mostly
+    """Interior poles near ``points`` at (u, v), fair (the third-order energy with
+    ``bubble`` of thin-plate energy, :func:`fairness.curvature_variation`), and meeting
+    ``planes`` exactly. With ``normals`` (the surface's at each point's foot) the distance is measured mostly
     along them (tangent distance: a point may slide along the surface, which the next
-    projection will find), so the fit does not hold on to poor parameters. No interior pole
-    leaves ``bounds`` (per coordinate, low and high; None: free), so neither does the
-    surface (it lies in its poles' convex hull): a flat of bottom does not ring below the
-    base line, a half hull does not cross its centre plane nor bulge beyond its beam."""
+    projection will find), so the fit does not hold on to poor parameters. The surface
+    keeps to ``bounds`` (per coordinate, low and high; None: free): where it would leave
+    them, the interior poles of the spans it leaves by that are held inside, so those spans
+    are (they lie in their poles' convex hull): a flat of bottom does not ring below the
+    base line, a half hull does not cross its centre plane nor bulge beyond its beam. Poles
+    beyond a bound where the surface is not (the poles of a curved hull stand off it: a
+    section's bulge at the beam has its poles beyond B/2) stay free, so a patch is not
+    refined only for its poles to come close to it (:func:`_bounded`)."""
     nu, nv, _ = net.poles.shape
     if nu < 3 or nv < 3:
         return net
@@ -110,12 +116,18 @@ def fit_interior(
         )
     sides = set() if planes is None or not len(planes) else {int(b) for b in planes.side}
     if sides:
-        rows = _fit_rows(net, planes, _ring(nu, nv, sides))
-        ring = _ring(nu, nv, sides).reshape(nu, nv)
-        for c, (low, high) in enumerate(bounds):  # the rows the tangent planes set, too
-            if low is not None or high is not None:
-                rows[..., c][ring] = np.clip(rows[..., c][ring], low, high)
-        net = net.with_poles(rows)
+        ring = _ring(nu, nv, sides)
+        rows = _fit_rows(net, planes, ring)
+        # the rows the tangent planes set keep to the bounds too, where the surface (with
+        # the rest of the interior as it was) would leave them
+        flat_rows = rows.reshape(-1, 3)
+        keep_rows = keep_to(net, ring, flat_rows[~ring], bounds)
+        index = np.flatnonzero(ring)
+        for c, (low, high) in enumerate(bounds):
+            if keep_rows is not None and (low is not None or high is not None):
+                near = index[keep_rows.near(flat_rows[ring], c, low, high)]
+                flat_rows[near, c] = np.clip(flat_rows[near, c], low, high)
+        net = net.with_poles(flat_rows.reshape(nu, nv, 3))
     # the interior poles not held by the rows next to conditioned sides: a rectangle
     i0, i1 = (2 if 3 in sides else 1), (nu - 2 if 1 in sides else nu - 1)
     j0, j1 = (2 if 0 in sides else 1), (nv - 2 if 2 in sides else nv - 1)
@@ -126,7 +138,8 @@ def fit_interior(
     inner = inner.ravel()
     flat = net.poles.reshape(-1, 3)
     fixed = flat[~inner]
-    energy = curvature_variation(net)
+    keep = keep_to(net, inner, fixed, bounds)
+    energy = curvature_variation(net, bubble)
     k = csr_matrix(energy[inner][:, inner])
     rhs = -(energy[inner][:, ~inner] @ fixed)
     if len(points):
@@ -146,7 +159,7 @@ def fit_interior(
                 solved = None  # too few points to hold the poles along the surface
             if solved is not None:
                 k, rhs = kb + weight * k, bi.T @ (points - bf @ fixed) + weight * rhs
-                solved = _bounded(solved, k, np.asarray(rhs), (i1 - i0, j1 - j0), bounds)
+                solved = _bounded(solved, k, np.asarray(rhs), (i1 - i0, j1 - j0), bounds, keep)
                 out = flat.copy()
                 out[inner] = solved
                 return net.with_poles(out.reshape(nu, nv, 3))
@@ -159,7 +172,7 @@ def fit_interior(
         current = flat[inner]
         held = csr_matrix(k + ridge * identity(k.shape[0]))
         solved = BandedCholesky(held, (i1 - i0, j1 - j0)).solve(np.asarray(rhs) + ridge * current)
-    solved = _bounded(solved, csr_matrix(k), np.asarray(rhs), (i1 - i0, j1 - j0), bounds)
+    solved = _bounded(solved, csr_matrix(k), np.asarray(rhs), (i1 - i0, j1 - j0), bounds, keep)
     out = flat.copy()
     out[inner] = solved
     return net.with_poles(out.reshape(nu, nv, 3))
@@ -171,10 +184,13 @@ def _bounded(
     rhs: np.ndarray,
     grid: tuple[int, int],
     bounds: Bounds,
+    surface: Samples | None = None,
 ) -> np.ndarray:
-    """The poles with each coordinate kept within its bounds: the poles outside held at the
-    bound they passed and the rest of that coordinate solved again (point distance), until
-    none is outside (an active set that only grows)."""
+    """The poles with the surface kept within its bounds: the poles outside a bound, of the
+    spans where the ``surface`` leaves it (all of them without a surface), held at the bound
+    they passed and the rest of that coordinate solved again (point distance), until the
+    surface keeps to the bound or every pole of the spans that left it does (an active set
+    that only grows)."""
     out = solved.copy()
     for c, (low, high) in enumerate(bounds):
         if low is None and high is None:
@@ -184,6 +200,9 @@ def _bounded(
         for _ in range(BOUND_ROUNDS):
             below = out[:, c] < low if low is not None else np.zeros(len(out), bool)
             above = out[:, c] > high if high is not None else np.zeros(len(out), bool)
+            if surface is not None and (below.any() or above.any()):
+                near = surface.near(out, c, low, high)
+                below, above = below & near, above & near
             if not (below.any() or above.any()):
                 break
             at[below], at[above] = low, high

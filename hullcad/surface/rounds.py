@@ -19,6 +19,7 @@ from hullcad.surface.bspline import SurfaceNet
 from hullcad.surface.conditions import Condition, field_angles, plane_conditions
 from hullcad.surface.continuity import ACROSS
 from hullcad.surface.coons import coons
+from hullcad.surface.fairness import BUBBLE
 from hullcad.surface.fit import fit_interior, within_budget
 from hullcad.surface.project import project
 from hullcad.tolerance import FIELD_DEG
@@ -51,6 +52,8 @@ class Fitted:
     #: why its fit stopped short of what it still wanted (points or field missed): ""
     #: (it did not), "pole budget", "singular solve" or "rounds" (points still missed)
     stopped: str = ""
+    #: the thin-plate share of its fairness energy (:func:`fairness.curvature_variation`)
+    bubble: float = BUBBLE
 
     def deviation_of(self, count: int) -> float:
         """The largest distance of the first ``count`` points (the network's own)."""
