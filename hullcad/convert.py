@@ -12,7 +12,7 @@ import os
 import time
 from collections import Counter
 from collections.abc import Callable
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -38,15 +38,15 @@ from hullcad.exchange.topology import area_and_centre, shape_faces
 from hullcad.finite import dumps, finite
 from hullcad.intent import design_intent
 from hullcad.network import Faces, Network, faces_of
-from hullcad.options import check_all
-from hullcad.partition import Method, Partition, TriangleMode
+from hullcad.options import LayoutOptions
+from hullcad.partition import Method, Partition
 from hullcad.partition.names import numbered
 from hullcad.surface.curves import SideCurves
 from hullcad.surface.feasible import FittedLayout, fitted_layout
 from hullcad.surface.fit import FitBudgetError
 from hullcad.surface.patch import Patch, build_patches
 from hullcad.threads import one_blas_thread
-from hullcad.tolerance import FIT_AIM, FIT_MM, REGION_POLES, TIME_LIMIT_S
+from hullcad.tolerance import FIT_AIM
 from hullcad.tolerance import sewing_tolerance as sew_rule
 
 #: the stages :func:`convert` reports, in order
@@ -149,28 +149,6 @@ def sewing_tolerance(network: Network) -> float:
     """Sewing tolerance tied to model size (:func:`hullcad.tolerance.sewing_tolerance`)."""
     low, high = network.bbox()
     return sew_rule(float(np.linalg.norm(high - low)))
-
-
-@dataclass(frozen=True)
-class LayoutOptions:
-    """How a network is laid out and its patches fitted: :func:`surfaced`'s options, and so
-    :func:`convert`'s (checked against :data:`hullcad.options.RULES` when made)."""
-
-    method: Method = "exact"
-    #: exact: seconds for the layout
-    time_limit: float = TIME_LIMIT_S
-    triangles: TriangleMode = "split"
-    #: face order / GA seed
-    seed: int | None = None
-    #: every network point and curve sample within this (mm), aiming at FIT_AIM of it
-    fit_tol_mm: float = FIT_MM
-    #: the most poles one region's patch may have
-    max_poles: int = REGION_POLES
-    #: exact: a region that cannot be fitted so is not one patch (the layout solved again)
-    fit_limits: bool = True
-
-    def __post_init__(self) -> None:
-        check_all(**{f.name: getattr(self, f.name) for f in fields(self)})
 
 
 @dataclass(frozen=True, eq=False)

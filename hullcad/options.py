@@ -8,8 +8,10 @@ assert that they name the same methods and gates).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import Literal, TypeVar, get_args
+
+from hullcad.tolerance import FIT_MM, REGION_POLES, TIME_LIMIT_S
 
 Method = Literal["split", "recursive", "ga", "joint", "exact"]
 TriangleMode = Literal["split", "degenerate"]
@@ -86,3 +88,26 @@ def check_all(**values: object) -> None:
     for name, value in values.items():
         if name in RULES:
             checked(name, value)
+
+
+@dataclass(frozen=True)
+class LayoutOptions:
+    """How a network is laid out and its patches fitted: the options of
+    :func:`hullcad.convert.surfaced`, and so of ``convert`` and of a batch's hulls (checked
+    against :data:`RULES` when made)."""
+
+    method: Method = "exact"
+    #: exact: seconds for the layout
+    time_limit: float = TIME_LIMIT_S
+    triangles: TriangleMode = "split"
+    #: face order / GA seed
+    seed: int | None = None
+    #: every network point and curve sample within this (mm; the fit aims at FIT_AIM of it)
+    fit_tol_mm: float = FIT_MM
+    #: the most poles one region's patch may have
+    max_poles: int = REGION_POLES
+    #: exact: a region that cannot be fitted so is not one patch (the layout solved again)
+    fit_limits: bool = True
+
+    def __post_init__(self) -> None:
+        check_all(**{f.name: getattr(self, f.name) for f in fields(self)})

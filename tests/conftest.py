@@ -24,13 +24,13 @@ from OCP.Geom import Geom_BSplineCurve, Geom_BSplineSurface
 
 from hullcad.convert import (
     Conversion,
-    LayoutOptions,
     Surfaced,
     assembled,
     convert,
     surfaced,
 )
 from hullcad.network import read_network
+from hullcad.options import LayoutOptions
 from hullcad.surface.bspline import from_net, to_net
 from hullcad.surface.curves import from_numpy, to_numpy
 

@@ -348,6 +348,13 @@ def test_manifests_set_options_per_hull(tmp_path: Path) -> None:
     assert jobs[1].options == HullOptions(gate="pdq")
     (tmp_path / "list.csv").write_text(f"input,close\n{TINY[0]},yes\n{TINY[0]},yes\n")
     assert len(make_jobs([tmp_path / "list.csv"], tmp_path)) == 1  # the same hull once
+    # the layout's fit options too, as their types (CSV gives text)
+    (tmp_path / "fit.csv").write_text(
+        f"input,fit_tol_mm,max_poles,fit_limits\n{TINY[0]},0.25,900,no\n"
+    )
+    (job,) = make_jobs([tmp_path / "fit.csv"], tmp_path)
+    assert job.options == HullOptions(fit_tol_mm=0.25, max_poles=900, fit_limits=False)
+    assert isinstance(job.options.max_poles, int)
 
 
 @pytest.mark.parametrize(
@@ -360,6 +367,7 @@ def test_manifests_set_options_per_hull(tmp_path: Path) -> None:
             "hulls.csv:2: timeout -1.0 is not a finite number above zero",
         ),
         ("input,method\nx.hcn,best\n", "method 'best' is not one of"),
+        ("input,max_poles\nx.hcn,0\n", "hulls.csv:2: max_poles 0 is not a finite number above"),
         ("close\nyes\n", "hulls.csv:2: no 'input'"),
     ],
 )

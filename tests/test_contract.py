@@ -688,7 +688,7 @@ def test_one_rule_per_option_for_every_caller(
     assert f"': {problem} (see" in refused(invoke(*cli, str(value)), "Invalid value")
     if name in HullOptions.__dataclass_fields__:
         with pytest.raises(BatchError, match=re.escape(f"hulls.csv:2: {name} {problem}")):
-            validate(HullOptions(**{name: value}), "hulls.csv:2")
+            validate(HullOptions(), "hulls.csv:2", **{name: value})
     with pytest.raises(OptionError, match=re.escape(f"{name} {problem}")):
         if name == "gate":
             limits(str(value))

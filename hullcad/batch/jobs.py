@@ -19,8 +19,7 @@ from typing import Any
 from hullcad import __version__
 from hullcad.errors import HullcadError
 from hullcad.formats import NETWORK_SUFFIXES
-from hullcad.options import POSITIVE, RULES, OptionError, check_all
-from hullcad.tolerance import TIME_LIMIT_S
+from hullcad.options import POSITIVE, RULES, LayoutOptions, OptionError, check_all
 
 #: seconds a hull's task may run before it is stopped and reported as a timeout
 DEFAULT_TIMEOUT_S = 1800.0
@@ -33,13 +32,10 @@ class BatchError(HullcadError):
 
 
 @dataclass(frozen=True)
-class HullOptions:
-    """What is done to one hull; every field shapes its outputs (and so its key)."""
+class HullOptions(LayoutOptions):
+    """What is done to one hull: its layout options and the rest; every field shapes its
+    outputs (and so its key)."""
 
-    method: str = "exact"
-    time_limit: float = TIME_LIMIT_S
-    triangles: str = "split"
-    seed: int | None = None
     mirror: bool = False
     close: bool = False
     check: bool = True
@@ -162,19 +158,23 @@ def _entry(manifest: Path, where: int, row: Mapping[str, Any]) -> Entry:
     if unknown:
         raise BatchError(f"{place}: unknown column {unknown[0]!r}")
     options = {k: _value(place, k, v) for k, v in row.items() if k in OPTION_FIELDS}
+    try:
+        check_all(**options)
+    except OptionError as exc:
+        raise BatchError(f"{place}: {exc}") from None
     limits = {LIMIT_FIELDS[k]: _number(place, k, v) for k, v in row.items() if k in LIMIT_FIELDS}
     given = Path(str(row["input"]))
     path = given if given.is_absolute() else manifest.parent / given
     return Entry(str(path), path.resolve(), options, limits)
 
 
-def validate(options: HullOptions, place: str = "") -> HullOptions:
-    """``options``, or a :class:`BatchError` naming the first value its rule refuses."""
+def validate(options: HullOptions, place: str = "", **changes: Any) -> HullOptions:
+    """``options`` with ``changes`` (a manifest row's), or a :class:`BatchError` naming the
+    first value its rule refuses (options are checked when made)."""
     try:
-        check_all(**{f.name: getattr(options, f.name) for f in fields(options)})
+        return replace(options, **changes)
     except OptionError as exc:
         raise BatchError(f"{place}: {exc}" if place else str(exc)) from None
-    return options
 
 
 def _value(place: str, name: str, value: Any) -> Any:
@@ -189,7 +189,7 @@ def _value(place: str, name: str, value: Any) -> Any:
         return text in ("true", "1", "yes")
     if kind == "float":
         return _number(place, name, value)
-    if kind == "int | None":
+    if kind in ("int", "int | None"):
         try:
             return int(value)
         except (TypeError, ValueError):
@@ -234,7 +234,7 @@ def make_jobs(
     hulls = Path(outdir).resolve() / "hulls"
     jobs = []
     for entry, name in zip(found, folder_names(e.path for e in found), strict=True):
-        opts = validate(replace(options, **entry.options), entry.input)
+        opts = validate(options, entry.input, **entry.options)
         job = Job(
             input=entry.input,
             path=str(entry.path),

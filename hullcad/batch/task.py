@@ -13,6 +13,7 @@ import json
 import resource
 import shutil
 import time
+from dataclasses import fields
 from pathlib import Path
 from typing import Any
 
@@ -32,6 +33,7 @@ from hullcad.batch.rows import (
     new_row,
 )
 from hullcad.errors import HullcadError
+from hullcad.options import LayoutOptions
 
 #: the file that marks a hull done: its row, its key and the files it wrote
 ROW_FILE = "row.json"
@@ -152,15 +154,8 @@ def _convert(job: Job) -> tuple[dict[str, Any], list[Path]]:
 
     opts = job.options
     network = _read(job)
-    conversion = convert(
-        network,
-        opts.method,  # type: ignore[arg-type]
-        time_limit=opts.time_limit,
-        triangles=opts.triangles,  # type: ignore[arg-type]
-        seed=opts.seed,
-        mirror=opts.mirror,
-        close=opts.close,
-    )
+    layout = {f.name: getattr(opts, f.name) for f in fields(LayoutOptions)}
+    conversion = convert(network, mirror=opts.mirror, close=opts.close, **layout)
     out = files(job)
     write(conversion, iges=out["iges"], step=out["step"], report=out["report"])
     written = [out["iges"], out["step"], out["report"]]

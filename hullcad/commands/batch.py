@@ -15,13 +15,16 @@ from hullcad.cli_support import (
 )
 from hullcad.commands.common import (
     FindOpt,
+    FitLimitsOpt,
+    FitTolOpt,
+    MaxPolesOpt,
     MethodOpt,
     TimeLimitOpt,
     app,
     console,
 )
 from hullcad.outputs import Output, plan
-from hullcad.tolerance import TIME_LIMIT_S
+from hullcad.tolerance import FIT_MM, REGION_POLES, TIME_LIMIT_S
 
 
 @app.command("batch")
@@ -54,6 +57,9 @@ def batch_cmd(
         ),
     ] = DEFAULT_MEMORY_MB,
     find_intersections: FindOpt = False,
+    fit_tol_mm: FitTolOpt = FIT_MM,
+    max_poles: MaxPolesOpt = REGION_POLES,
+    fit_limits: FitLimitsOpt = True,
 ) -> None:
     """Convert and check many hulls on Dask; summary.csv, summary.json and summary.html in
     OUTDIR. Hulls done before with the same input and options are skipped.
@@ -73,6 +79,9 @@ def batch_cmd(
         gate=gate,
         find_intersections=find_intersections,
         plots=plots,
+        fit_tol_mm=fit_tol_mm,
+        max_poles=max_poles,
+        fit_limits=fit_limits,
     )
     # the folder is made when missing; checked first like any output (not a file, writable)
     plan([Output("-o", outdir / "summary.json", "JSON", make_folder=True)])

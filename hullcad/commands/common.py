@@ -48,6 +48,23 @@ MethodOpt = Annotated[
     ),
 ]
 TimeLimitOpt = Annotated[float, typer.Option(help="exact: seconds", callback=rule("time_limit"))]
+FitTolOpt = Annotated[
+    float,
+    typer.Option(
+        help="every network point and curve sample within this (mm)",
+        callback=rule("fit_tol_mm"),
+    ),
+]
+MaxPolesOpt = Annotated[
+    int, typer.Option(help="poles one patch may have at most", callback=rule("max_poles"))
+]
+FitLimitsOpt = Annotated[
+    bool,
+    typer.Option(
+        help="exact: a region whose patch misses --fit-tol-mm within --max-poles (or "
+        "folds) is not one patch; the layout is solved again without it"
+    ),
+]
 TrianglesOpt = Annotated[str, typer.Option(help="split or degenerate", callback=rule("triangles"))]
 
 

@@ -8,11 +8,13 @@ from typing import Annotated, Any
 import typer
 
 from hullcad.cli_support import (
-    rule,
     with_progress,
 )
 from hullcad.commands.common import (
     FindOpt,
+    FitLimitsOpt,
+    FitTolOpt,
+    MaxPolesOpt,
     MethodOpt,
     NetworkArg,
     TimeLimitOpt,
@@ -84,23 +86,9 @@ def convert_cmd(
         ),
     ] = False,
     find_intersections: FindOpt = False,
-    fit_tol_mm: Annotated[
-        float,
-        typer.Option(
-            help="every network point and curve sample within this (mm)",
-            callback=rule("fit_tol_mm"),
-        ),
-    ] = FIT_MM,
-    max_poles: Annotated[
-        int, typer.Option(help="poles one patch may have at most", callback=rule("max_poles"))
-    ] = REGION_POLES,
-    fit_limits: Annotated[
-        bool,
-        typer.Option(
-            help="exact: a region whose patch misses --fit-tol-mm within --max-poles (or "
-            "folds) is not one patch; the layout is solved again without it"
-        ),
-    ] = True,
+    fit_tol_mm: FitTolOpt = FIT_MM,
+    max_poles: MaxPolesOpt = REGION_POLES,
+    fit_limits: FitLimitsOpt = True,
 ) -> None:
     """Network to four-sided B-spline patches, sewn into a shell, written as IGES/STEP."""
     from hullcad.convert import write

@@ -95,9 +95,10 @@ def fit_interior(
 ) -> SurfaceNet:
     """Interior poles near ``points`` at (u, v), fair (the third-order energy with
     ``bubble`` of thin-plate energy, :func:`fairness.curvature_variation`), and meeting
-    ``planes`` exactly. With ``normals`` (the surface's at each point's foot) the distance is measured mostly
-    along them (tangent distance: a point may slide along the surface, which the next
-    projection will find), so the fit does not hold on to poor parameters. The surface
+    ``planes`` exactly. With ``normals`` (the surface's at each point's foot) the distance
+    is measured mostly along them (tangent distance: a point may slide along the surface,
+    which the next projection will find), so the fit does not hold on to poor parameters.
+    The surface
     keeps to ``bounds`` (per coordinate, low and high; None: free): where it would leave
     them, the interior poles of the spans it leaves by that are held inside, so those spans
     are (they lie in their poles' convex hull): a flat of bottom does not ring below the
