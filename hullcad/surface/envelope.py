@@ -15,10 +15,10 @@ do. A patch past the margin is not one region's patch (:mod:`feasible`).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cached_property, lru_cache
 
 import numpy as np
-from scipy.sparse import csr_matrix
+from scipy.sparse import csc_matrix
 
 from hullcad.surface.bspline import SurfaceNet, span_samples
 from hullcad.surface.curves import SideCurves
@@ -119,44 +119,51 @@ def ends_margin(points: np.ndarray) -> float:
     return ENVELOPE_ENDS_SHARE * float(np.linalg.norm(np.ptp(points, axis=0)))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Samples:
     """A patch's surface at its bound samples as a function of its interior poles: the
     samples are ``at @ interior + base``; a sample beyond a bound by more than ``eps``
-    leaves it."""
+    leaves it. Made when first asked (most fits keep to their bounds without it)."""
 
-    at: csr_matrix
-    base: np.ndarray
+    key: tuple[bytes, bytes, int, int, int, int]
+    inner: np.ndarray
+    fixed: np.ndarray
     eps: float
+
+    @cached_property
+    def _parts(self) -> tuple[csc_matrix, np.ndarray]:
+        b = _bound_basis(*self.key)
+        return b[:, self.inner], b[:, ~self.inner] @ self.fixed
 
     def near(
         self, interior: np.ndarray, c: int, low: float | None, high: float | None
     ) -> np.ndarray:
         """The interior poles (mask) of the spans whose samples leave the bounds in
         coordinate ``c``: the poles those samples depend on."""
-        values = self.at @ interior[:, c] + self.base[:, c]
+        at, base = self._parts
+        values = at @ interior[:, c] + base[:, c]
         leave = np.zeros(len(values), dtype=bool)
         if low is not None:
             leave |= values < low - self.eps
         if high is not None:
             leave |= values > high + self.eps
         if not leave.any():
-            return np.zeros(self.at.shape[1], dtype=bool)
-        return np.asarray(abs(self.at[leave]).sum(axis=0)).ravel() > 0
+            return np.zeros(at.shape[1], dtype=bool)
+        return np.asarray(abs(at).T @ leave.astype(float)).ravel() > 0
 
 
-@lru_cache(maxsize=16)
+@lru_cache(maxsize=2)
 def _bound_basis(
     uknots: bytes, vknots: bytes, udegree: int, vdegree: int, nu: int, nv: int
-) -> csr_matrix:
+) -> csc_matrix:
     """The basis at BOUND_SAMPLES per knot span each way (the same for every fit of a
-    patch's knots, so made once for them)."""
+    patch's knots, so made once for them; by columns, which the interior poles pick)."""
     ku, kv = np.frombuffer(uknots), np.frombuffer(vknots)
     gu = span_samples(ku, BOUND_SAMPLES)
     gv = span_samples(kv, BOUND_SAMPLES)
     uu, vv = np.meshgrid(gu, gv, indexing="ij")
     net = SurfaceNet(np.zeros((nu, nv, 3)), ku, kv, udegree, vdegree)
-    return net.basis(uu.ravel(), vv.ravel())
+    return net.basis(uu.ravel(), vv.ravel()).tocsc()
 
 
 def keep_to(
@@ -167,6 +174,6 @@ def keep_to(
     if all(low is None and high is None for low, high in bounds):
         return None
     nu, nv, _ = net.poles.shape
-    b = _bound_basis(net.uknots.tobytes(), net.vknots.tobytes(), net.udegree, net.vdegree, nu, nv)
+    key = (net.uknots.tobytes(), net.vknots.tobytes(), net.udegree, net.vdegree, nu, nv)
     size = float(np.ptp(net.poles.reshape(-1, 3), axis=0).max())
-    return Samples(csr_matrix(b[:, inner]), b[:, ~inner] @ fixed, BOUND_EPS * max(size, 1e-300))
+    return Samples(key, inner, fixed, BOUND_EPS * max(size, 1e-300))

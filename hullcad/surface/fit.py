@@ -125,7 +125,11 @@ def fit_interior(
         keep_rows = keep_to(net, ring, flat_rows[~ring], bounds)
         index = np.flatnonzero(ring)
         for c, (low, high) in enumerate(bounds):
-            if keep_rows is not None and (low is not None or high is not None):
+            values = flat_rows[ring, c]
+            out = (low is not None and (values < low).any()) or (
+                high is not None and (values > high).any()
+            )
+            if keep_rows is not None and out:
                 near = index[keep_rows.near(flat_rows[ring], c, low, high)]
                 flat_rows[near, c] = np.clip(flat_rows[near, c], low, high)
         net = net.with_poles(flat_rows.reshape(nu, nv, 3))
