@@ -8,6 +8,7 @@ assert that they name the same methods and gates).
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass, fields
 from typing import Literal, TypeVar, get_args
 
@@ -46,7 +47,7 @@ class Rule:
             if value not in self.choices:
                 return f"{value!r} is not one of {', '.join(self.choices)}"
             return None
-        if not isinstance(value, int | float) or isinstance(value, bool):
+        if not isinstance(value, numbers.Real) or isinstance(value, bool):
             return f"{value!r} is not a number"
         if self.positive and not (math.isfinite(value) and value > 0):
             return f"{value!r} is not a finite number above zero"
