@@ -33,11 +33,13 @@ class OptionError(ValueError):
 
 @dataclass(frozen=True)
 class Rule:
-    """One of ``choices``, or a finite number above zero (``positive``) or at least zero."""
+    """One of ``choices``, or a finite number above zero (``positive``) or at least zero,
+    and below ``below`` when given."""
 
     choices: tuple[str, ...] = ()
     positive: bool = False
     non_negative: bool = False
+    below: float | None = None
 
     def problem(self, value: object) -> str | None:
         """Why ``value`` breaks the rule, or None (None itself: an option left unset)."""
@@ -53,6 +55,8 @@ class Rule:
             return f"{value!r} is not a finite number above zero"
         if self.non_negative and value < 0:
             return f"{value!r} is below zero"
+        if self.below is not None and not value < self.below:
+            return f"{value!r} is not below {self.below:g}"
         return None
 
 
@@ -70,7 +74,8 @@ RULES: dict[str, Rule] = {
     "max_poles": POSITIVE,
     "size": POSITIVE,
     "tolerance": POSITIVE,
-    "sew_tolerance": POSITIVE,
+    #: a share of the bounding box's diagonal
+    "sew_tolerance": Rule(positive=True, below=0.1),
     "timeout": POSITIVE,
     "memory_mb": POSITIVE,
 }

@@ -8,6 +8,7 @@ from typing import Annotated, Any
 
 import typer
 
+from hullcad.cli_support import rule
 from hullcad.commands.common import (
     MethodOpt,
     app,
@@ -65,6 +66,7 @@ SewOpt = Annotated[
     typer.Option(
         "--sew-tolerance",
         help="sew the faces across gaps up to this fraction of the bounding box's diagonal",
+        callback=rule("sew_tolerance"),
     ),
 ]
 
@@ -74,8 +76,6 @@ def _hull(surface: Path, units: str | None, sew: float = HULL_SEW_SHARE) -> Any:
 
     if units is not None and units not in ("M", "MM"):
         raise typer.BadParameter(f"{units!r} is not M or MM", param_hint="--units")
-    if not 0.0 < sew < 0.1:
-        raise typer.BadParameter(f"{sew} is not in (0, 0.1)", param_hint="--sew-tolerance")
     return load_hull(surface, units, sew)  # type: ignore[arg-type]
 
 
