@@ -56,6 +56,11 @@ FIT_AIM = 0.4
 #: a patch is refitted along a smooth seam until it is within this of the seam's normal
 #: field (degrees): below half of G1_DEG, so that the two patches meet within G1_DEG
 FIELD_DEG = 0.4 * G1_DEG
+#: at a singular node (smooth seams meeting where the network's curves span no tangent
+#: plane, so no surface is G1 there) the patches turn to each other within this share of
+#: the seam's first network edge, and the G1 checks leave that reach out (a file checked
+#: without its network: this share of the shared edge, which holds the first network edge)
+SINGULAR_REACH = 0.02
 #: sewing tolerance of a conversion: this share of the bounding-box diagonal, at least
 #: SEW_FLOOR (model units)
 SEW_SHARE = 1e-7

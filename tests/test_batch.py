@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -27,7 +28,9 @@ from hullcad.tolerance import FIT_MM, G1_DEG, GAP_MM
 ROOT = Path(__file__).resolve().parent.parent
 FIXTURES = ROOT / "fixtures"
 CORRUPT = FIXTURES / "bad" / "nan-coordinate.hcn"
-FAILING = ROOT / "tests" / "data" / "half_knuckle.hcn"
+#: a hull that converts and fails the gate: type_a with its patches held to one bicubic
+#: span each (16 poles, the layout not re-solved), which cannot follow its curves
+LEAN = {"max_poles": 16, "fit_limits": False}
 TINY = sorted(FIXTURES.glob("tiny_*.hcn"))
 #: the fixtures a batch of the fixture folder leaves out: their conversions take minutes
 #: each and are tested on their own; the batch's rows, limits and resumption do not depend
@@ -57,23 +60,42 @@ def fleet(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 @pytest.fixture(scope="module")
+def failing(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A manifest of one hull that fails the gate (LEAN), a copy under a name of its own
+    (a link would be the fleet's type_a: a batch takes a file once)."""
+    folder = tmp_path_factory.mktemp("failing")
+    shutil.copyfile(FIXTURES / "type_a.hcn", folder / "type_a_lean.hcn")
+    manifest = folder / "lean.csv"
+    manifest.write_text(
+        f"input,{','.join(LEAN)}\ntype_a_lean.hcn,{','.join(map(str, LEAN.values()))}\n"
+    )
+    return manifest
+
+
+@pytest.fixture(scope="module")
 def local(
-    fleet: Path, tmp_path_factory: pytest.TempPathFactory
+    fleet: Path, failing: Path, tmp_path_factory: pytest.TempPathFactory
 ) -> tuple[Path, subprocess.CompletedProcess, dict]:
     """The batch of the fleet's folder and the two odd ones on the local cluster's default
     workers: OUTDIR, the run, its summary (as written then: later tests run again into the
     same OUTDIR)."""
     out = tmp_path_factory.mktemp("local")
-    result = run_hullcad("batch", fleet, CORRUPT, FAILING, "-o", out, timeout=BATCH_S)
+    result = run_hullcad("batch", fleet, CORRUPT, failing, "-o", out, timeout=BATCH_S)
     return out, result, summary(out)
 
 
-def test_rows_and_exit_code_on_the_fleet(local: tuple[Path, subprocess.CompletedProcess, dict]):
+def test_rows_and_exit_code_on_the_fleet(
+    local: tuple[Path, subprocess.CompletedProcess, dict], failing: Path
+):
     out, result, written = local
     assert result.returncode == 2, result.stderr  # the corrupt file could not be read
     rows = written["hulls"]
     fixtures = FLEET  # the rows in the folder's order, then the files named
-    assert [Path(r["input"]).resolve() for r in rows] == [*fixtures, CORRUPT, FAILING]
+    assert [Path(r["input"]).resolve() for r in rows] == [
+        *fixtures,
+        CORRUPT,
+        failing.parent / "type_a_lean.hcn",
+    ]
     assert all(list(r) == list(COLUMNS) for r in rows)
     for row, path in zip(rows[: len(fixtures)], fixtures, strict=True):
         assert row["status"] == "passed", (row["name"], row["error"])
@@ -91,9 +113,10 @@ def test_rows_and_exit_code_on_the_fleet(local: tuple[Path, subprocess.Completed
     assert corrupt["status"] == "unreadable" and corrupt["patches"] is None
     assert corrupt["error"] == f"{CORRUPT}:7: polycurve A: x coordinate 'nan' is not finite"
     assert result.stderr.strip().splitlines() == [f"hullcad: {corrupt['error']}"]
-    assert failing["status"] == "failed" and failing["g1_smooth_max_deg"] > G1_DEG
-    assert failing["error"].startswith("STEP: g1_smooth_max_deg = ")
-    assert "IGES: g1_smooth_max_deg = " in failing["error"]
+    # the patches stray from the designer's curves between their points
+    assert failing["status"] == "failed" and failing["name"] == "type_a_lean"
+    assert failing["error"].startswith("STEP: curve_max_mm = ")
+    assert "IGES: curve_max_mm = " in failing["error"]
     assert written["counts"] == {"passed": len(fixtures), "failed": 1, "unreadable": 1}
 
 
@@ -128,11 +151,11 @@ def test_csv_and_html_hold_the_rows(local: tuple[Path, subprocess.CompletedProce
 
 
 def test_done_hulls_are_skipped_and_exit_codes_follow_the_rows(
-    local: tuple[Path, subprocess.CompletedProcess, dict], fleet: Path
+    local: tuple[Path, subprocess.CompletedProcess, dict], fleet: Path, failing: Path
 ) -> None:
     out, _, _ = local
     # all done before: no conversion
-    failed = run_hullcad("batch", fleet, FAILING, "-o", out, timeout=BATCH_S)
+    failed = run_hullcad("batch", fleet, failing, "-o", out, timeout=BATCH_S)
     assert failed.returncode == 4, failed.stderr
     assert summary(out)["converted"] == 0
     assert all(r["cached"] for r in summary(out)["hulls"])
@@ -192,6 +215,7 @@ def scheduler(tmp_path: Path) -> Iterator[str]:
 def test_explicit_scheduler_gives_the_same_summary(
     local: tuple[Path, subprocess.CompletedProcess, dict],
     fleet: Path,
+    failing: Path,
     scheduler: str,
     tmp_path: Path,
 ) -> None:
@@ -200,7 +224,7 @@ def test_explicit_scheduler_gives_the_same_summary(
     # the suite's longest test
     out = tmp_path / "remote"
     small = [fleet / p.name for p in TINY] + [fleet / "wigley.hcn", fleet / "type_a.hcn"]
-    inputs = [*small, CORRUPT, FAILING]
+    inputs = [*small, CORRUPT, failing]
     result = run_hullcad("batch", *inputs, "-o", out, "--scheduler", scheduler, timeout=BATCH_S)
     assert result.returncode == 2, result.stderr
     remote = summary(out)

@@ -158,6 +158,31 @@ def test_convert_reports_the_singular_nodes() -> None:
         assert 0 < node["reach_mm"] < 0.01 * network.tolerances.to_mm(high[0] - low[0])
 
 
+def test_both_checks_leave_out_a_singular_nodes_reach_alike(tmp_path: Path) -> None:
+    """half_knuckle's smooth side CH1 meets the stem's knuckle where the curves span no
+    tangent plane: the conversion's own check and the check of the files it writes find
+    the same node and reach, leave it out alike and pass; beyond the reach G1 holds."""
+    from hullcad.convert import convert, write
+
+    network = read_network(Path(__file__).parent / "data" / "half_knuckle.hcn")
+    result = convert(network)
+    own = result.report["g1_singular_nodes"]
+    assert len(own) == 1 and own[0]["angle_deg"] > 10 * G1_DEG
+    assert not result.report["gate_failures"]
+    files = {"iges": tmp_path / "hull.igs", "step": tmp_path / "hull.stp"}
+    write(result, **files)
+    for kind, path in files.items():
+        for given in (None, network):
+            report = check_file(path, given)
+            assert report.passed, (kind, given is not None, report.failures)
+            assert report.g1_smooth_max_deg <= G1_DEG
+            [node] = report.g1_singular_nodes
+            assert np.allclose(node.point_mm, own[0]["point_mm"], atol=1e-3), kind
+            assert node.angle_deg == pytest.approx(own[0]["angle_deg"], abs=0.01), kind
+            # the network's edge by its length, the conversion's by its parameter
+            assert node.reach_mm == pytest.approx(own[0]["reach_mm"], rel=1e-2), kind
+
+
 def folded(patch: Patch, side: int) -> Patch:
     """The patch with the interior poles next to one side mirrored through that side's
     poles: it turns back over its neighbour there (its sides, and so the seam, unchanged)."""

@@ -157,9 +157,10 @@ def test_split_layout_converts(triangles: str) -> None:
 
 
 def test_same_input_same_geometry() -> None:
-    # conversion_of sews patches made once (surfaced, then assembled); convert runs it all
-    a = conversion_of("series60_cb070")  # converted earlier in this process, or now
-    b = convert(read_network(FIXTURES / "series60_cb070.hcn"))
+    # conversion_of sews patches made once (surfaced, then assembled); convert runs it all:
+    # type_a, the default hull (its exact layout, first fits and G1 refits along its seams)
+    a = conversion_of("type_a")  # converted earlier in this process, or now
+    b = convert(read_network(FIXTURES / "type_a.hcn"))
     for p, q in zip(a.patches, b.patches, strict=True):
         assert p.name == q.name
         assert p.surface.NbUPoles() == q.surface.NbUPoles()

@@ -3,7 +3,7 @@ edges, free edges as open boundary or gaps, and which angles are smooth (G1) or 
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Literal
 
 import numpy as np
@@ -11,8 +11,10 @@ from OCP.BRep import BRep_Tool
 from OCP.BRepAdaptor import BRepAdaptor_Curve, BRepAdaptor_Curve2d, BRepAdaptor_Surface
 from OCP.BRepLib import BRepLib
 from OCP.BRepLProp import BRepLProp_SLProps
+from OCP.BRepTools import BRepTools
 from OCP.GCPnts import GCPnts_AbscissaPoint
 from OCP.Geom import Geom_Curve
+from OCP.GeomAdaptor import GeomAdaptor_Curve
 from OCP.TopAbs import TopAbs_REVERSED
 from OCP.TopoDS import TopoDS_Edge, TopoDS_Face
 from scipy.sparse import coo_matrix
@@ -20,8 +22,16 @@ from scipy.sparse.csgraph import connected_components
 
 from hullcad.check.curve_index import CurveIndex, curve_index, nearest, on_curves
 from hullcad.check.design_curves import NetworkCurves
+from hullcad.check.figures import SingularNode, singular_nodes
 from hullcad.check.intent import SharpEdges
-from hullcad.tolerance import ALONGSIDE_MM, BOUNDARY_MM, ON_NETWORK_MM, SHARP_DEG
+from hullcad.tolerance import (
+    ALONGSIDE_MM,
+    BOUNDARY_MM,
+    G1_DEG,
+    ON_NETWORK_MM,
+    SHARP_DEG,
+    SINGULAR_REACH,
+)
 
 #: samples per edge at least; one more per SAMPLE_STEP of the shell's diagonal, up to the max
 EDGE_SAMPLES = 8
@@ -29,6 +39,8 @@ SAMPLE_STEP = 0.01
 MAX_EDGE_SAMPLES = 200
 #: a shell edge lies along a network edge when their unit tangents agree this well
 ALONG_COS = 0.9
+#: an edge's end is a face's corner within this share of the face's parameter box
+CORNER_SHARE = 1e-7
 
 
 EdgeKind = Literal["shared", "boundary", "gap", "overused"]
@@ -87,6 +99,10 @@ class Across:
     tangents: np.ndarray
     #: the edge curve's parameter at each angle's point
     params: np.ndarray
+    #: the edge's ends where both faces have a corner and their normals differ by more
+    #: than G1_DEG (no tangent plane there, see SingularNode), reaching SINGULAR_REACH of
+    #: the edge's length
+    singular: tuple[SingularNode, ...] = ()
 
 
 def across(edge: TopoDS_Edge, a: TopoDS_Face, b: TopoDS_Face, n: int) -> Across:
@@ -103,21 +119,46 @@ def across(edge: TopoDS_Edge, a: TopoDS_Face, b: TopoDS_Face, n: int) -> Across:
         gaps.append(max(s.Value(*c2.Value(float(t)).Coord()).Distance(p) for c2, s, _ in sides))
     angles, points, tangents, params = [], [], [], []
     for t in mids:
-        normals = [_face_normal(s, f, *c2.Value(float(t)).Coord()) for c2, s, f in sides]
-        if normals[0] is None or normals[1] is None:
+        angle = _angle(sides, float(t))
+        if angle is None:
             continue
-        cos = float(np.clip(normals[0] @ normals[1], -1.0, 1.0))
-        angles.append(float(np.degrees(np.arccos(cos))))
+        angles.append(angle)
         points.append(curve.Value(float(t)).Coord())
         tangents.append(curve.DN(float(t), 1).Coord())
         params.append(float(t))
+    reach = SINGULAR_REACH * edge_length(edge)
+    singular = []
+    for t in (t0, t1):
+        angle = _angle(sides, t) if all(_at_corner(c2, f, t) for c2, _, f in sides) else None
+        if angle is not None and angle > G1_DEG:
+            singular.append(SingularNode.at(curve.Value(t).Coord(), angle, reach))
     return Across(
         np.array(gaps),
         np.array(angles),
         np.array(points).reshape(-1, 3),
         np.array(tangents).reshape(-1, 3),
         np.array(params),
+        tuple(singular),
     )
+
+
+def _angle(
+    sides: list[tuple[BRepAdaptor_Curve2d, BRepAdaptor_Surface, TopoDS_Face]], t: float
+) -> float | None:
+    """The angle (degrees) between the two faces' outward normals at edge parameter ``t``,
+    or None where either is undefined."""
+    normals = [_face_normal(s, f, *c2.Value(t).Coord()) for c2, s, f in sides]
+    if normals[0] is None or normals[1] is None:
+        return None
+    return float(np.degrees(np.arccos(np.clip(normals[0] @ normals[1], -1.0, 1.0))))
+
+
+def _at_corner(pcurve: BRepAdaptor_Curve2d, face: TopoDS_Face, t: float) -> bool:
+    """Whether the edge's point at ``t`` is a corner of the face's parameter box."""
+    u0, u1, v0, v1 = BRepTools.UVBounds_s(face)
+    u, v = pcurve.Value(t).Coord()
+    near = CORNER_SHARE * max(u1 - u0, v1 - v0)
+    return min(abs(u - u0), abs(u - u1)) <= near and min(abs(v - v0), abs(v - v1)) <= near
 
 
 def _on_sharp(net: NetworkCurves, point: np.ndarray, tangent: np.ndarray) -> bool:
@@ -182,36 +223,80 @@ def network_halves(
     return half
 
 
+@dataclass(frozen=True)
+class Angles:
+    """Normal angles across smooth edges and across chines and knuckles (degrees), and
+    the singular nodes on smooth edges (their reach left out of the smooth angles)."""
+
+    smooth: np.ndarray
+    sharp: np.ndarray
+    singular: tuple[SingularNode, ...]
+
+
 def g1_angles(
     shared: list[tuple[TopoDS_Edge, list[int], Across]],
     net: NetworkCurves | None,
     half: np.ndarray | None = None,
     designed: SharpEdges | None = None,
-) -> tuple[np.ndarray, np.ndarray]:
+) -> Angles:
     """Normal angles across smooth edges and across chines and knuckles. Within one half
     of the network's surface (``half``) the network says which edges are chines; where it
     meets its mirror image or other faces (caps) the corner is designed; between other
     faces an edge is sharp where its normals turn by more than SHARP_DEG along most of it.
     Without a network, the file's design intent (``designed``) says where edges are sharp."""
-    smooth: list[float] = []
-    sharp: list[float] = []
+    smooth: list[np.ndarray] = []
+    sharp: list[np.ndarray] = []
+    singular: list[SingularNode] = []
     for edge, fs, acr in shared:
-        if net is None and designed is not None:
-            on = designed.at(edge, edge_piece(edge), acr.params)
-            sharp.extend(acr.angles[on].tolist())
-            smooth.extend(acr.angles[~on].tolist())
-            continue
-        a, b = half[fs] if half is not None else (0, 0)
-        if a != b:
-            sharp.extend(acr.angles.tolist())
-            continue
-        if net is None or a < 0:
-            typical = float(np.median(acr.angles)) if len(acr.angles) else 0.0
-            (sharp if typical > SHARP_DEG else smooth).extend(acr.angles.tolist())
-            continue
-        for angle, p, t in zip(acr.angles, acr.points, acr.tangents, strict=True):
-            (sharp if _on_sharp(net, p, t) else smooth).append(float(angle))
-    return np.array(smooth), np.array(sharp)
+        on = _sharp_samples(edge, fs, acr, net, half, designed)
+        loose = np.zeros(len(on), dtype=bool)
+        for node in acr.singular:
+            off = np.linalg.norm(acr.points - node.point_mm, axis=1)
+            if not len(on) or on[np.argmin(off)]:
+                continue  # on a chine or knuckle: a corner by design
+            if net is not None:
+                node = replace(node, reach_mm=_network_reach(net, acr.points[np.argmin(off)]))
+            loose |= off < node.reach_mm
+            singular.append(node)
+        smooth.append(acr.angles[~on & ~loose])
+        sharp.append(acr.angles[on])
+    return Angles(
+        np.concatenate([np.empty(0), *smooth]),
+        np.concatenate([np.empty(0), *sharp]),
+        singular_nodes(singular),
+    )
+
+
+def _network_reach(net: NetworkCurves, point: np.ndarray) -> float:
+    """SINGULAR_REACH of the network edge that ``point`` (next to a singular node) lies on:
+    the reach the conversion lets its patches turn within (mm)."""
+    _, e, _ = nearest(net.edges, point)
+    curve, first, last = net.edges.pieces[e]
+    return round(
+        SINGULAR_REACH * GCPnts_AbscissaPoint.Length_s(GeomAdaptor_Curve(curve, first, last)), 3
+    )
+
+
+def _sharp_samples(
+    edge: TopoDS_Edge,
+    fs: list[int],
+    acr: Across,
+    net: NetworkCurves | None,
+    half: np.ndarray | None,
+    designed: SharpEdges | None,
+) -> np.ndarray:
+    """Which of a shared edge's angle samples are on a chine or knuckle (see g1_angles)."""
+    if net is None and designed is not None:
+        return np.asarray(designed.at(edge, edge_piece(edge), acr.params), dtype=bool)
+    a, b = half[fs] if half is not None else (0, 0)
+    if a != b:
+        return np.ones(len(acr.angles), dtype=bool)
+    if net is None or a < 0:
+        typical = float(np.median(acr.angles)) if len(acr.angles) else 0.0
+        return np.full(len(acr.angles), typical > SHARP_DEG)
+    return np.array(
+        [_on_sharp(net, p, t) for p, t in zip(acr.points, acr.tangents, strict=True)], dtype=bool
+    ).reshape(-1)
 
 
 def free_findings(

@@ -125,7 +125,8 @@ def inspect_shape(
         half = network_halves(len(faces), shared, nearest.touched, net)
     intent = design.intent if design is not None else None
     designed = SharpEdges(intent) if intent is not None else None
-    smooth, sharp = g1_angles(shared, net, half, designed)
+    angles = g1_angles(shared, net, half, designed)
+    smooth, sharp = angles.smooth, angles.sharp
     flaws = [face_flaws(f) for f in faces]
     missing, lacking = (
         missing_faces(intent, design.names, len(shape_faces(shape)))
@@ -157,6 +158,7 @@ def inspect_shape(
         sharp_edges_from="network" if net is not None else "file" if designed else "angle",
         curve_max_mm=shape_fit.curve_max_mm if shape_fit is not None else None,
         envelope_mm=shape_fit.envelope_mm if shape_fit is not None else None,
+        g1_singular_nodes=angles.singular,
     )
     return Inspection(path, sewn.shape, figures, tuple(findings))
 

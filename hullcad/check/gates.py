@@ -6,7 +6,7 @@ import json
 from dataclasses import dataclass, field, fields
 from typing import Any, get_args
 
-from hullcad.check.figures import Figures
+from hullcad.check.figures import Figures, plain
 from hullcad.options import Gate, checked
 from hullcad.tolerance import Tolerances
 
@@ -78,11 +78,11 @@ class CheckReport(Figures):
         """``figures`` graded by ``gate`` with the limits of ``tolerances``."""
         tol = tolerances or Tolerances()
         passed = not gate_failures(figures, gate, tol)
-        return cls(**figures.as_dict(), gate=gate, passed=passed, tolerances=tol)
+        return cls(**figures.fields(), gate=gate, passed=passed, tolerances=tol)
 
     def as_dict(self) -> dict[str, Any]:
         """The report's figures and verdict, in order."""
-        return {name: getattr(self, name) for name in FIELDS}
+        return {name: plain(getattr(self, name)) for name in FIELDS}
 
     def to_json(self) -> str:
         """The report as a JSON object."""

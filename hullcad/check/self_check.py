@@ -21,7 +21,7 @@ from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt
 from OCP.TopoDS import TopoDS_Face, TopoDS_Shape
 
 from hullcad.check.curve_index import CurveIndex, curve_index, on_curves
-from hullcad.check.figures import Figures
+from hullcad.check.figures import Figures, SingularNode, plain
 from hullcad.check.flaws import brepcheck_errors
 from hullcad.check.gates import gate_failures, limits
 from hullcad.check.intent import missing_faces
@@ -34,7 +34,7 @@ from hullcad.exchange.topology import as_topods, free_edges, shape_faces
 from hullcad.network import Network
 from hullcad.network.faces import Faces
 from hullcad.surface.curves import SideCurves
-from hullcad.surface.patch import Patch, singular_nodes
+from hullcad.surface.patch import Patch
 from hullcad.tolerance import BOUNDARY_MM, PATCH_POLES, Tolerances
 
 #: points along each free edge that must all lie on the open boundary
@@ -106,6 +106,7 @@ def gate_figures(report: dict[str, Any]) -> Figures:
         sharp_edges_from="network",
         curve_max_mm=report["curve_max_mm"],
         envelope_mm=report["envelope_mm"],
+        g1_singular_nodes=tuple(SingularNode.at(**n) for n in report["g1_singular_nodes"]),
     )
 
 
@@ -153,7 +154,7 @@ def conversion_figures(
         "g1_smooth_max_deg": round(joints.g1_smooth_max, 3),
         "g1_smooth_p95_deg": round(joints.g1_smooth_p95, 3),
         "g1_sharp_min_deg": joints.g1_sharp_min,
-        "g1_singular_nodes": singular_nodes(patches, tol.mm_per_unit),
+        "g1_singular_nodes": plain(joints.singular_nodes(tol.mm_per_unit)),
         "network_max_mm": tol.to_mm(float(distances.max())),
         "network_rms_mm": tol.to_mm(float(np.sqrt(np.mean(distances**2)))),
         "pole_budget": PATCH_POLES,

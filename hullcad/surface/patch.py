@@ -42,11 +42,7 @@ from hullcad.surface.first_fit import (
 )
 from hullcad.surface.quads import SideRef
 from hullcad.surface.rounds import Fitted
-from hullcad.tolerance import ENVELOPE_MM, G1_DEG, REGION_POLES
-
-#: near a node where the network has no tangent plane, the part of the adjacent edge
-#: (this fraction of it) within which the two patches turn to each other
-SINGULAR_REACH = 0.02
+from hullcad.tolerance import ENVELOPE_MM, G1_DEG, REGION_POLES, SINGULAR_REACH
 
 
 @dataclass(frozen=True, eq=False)
@@ -120,7 +116,7 @@ def build_patches(
             continue
         pair = ((seam.a, seam.a_side), (seam.b, seam.b_side))
         nodes = seam_nodes(seam, faces, sides)
-        ends = singular_ends(seam, nets, keys, G1_DEG, _singular_reach(nodes))
+        ends = singular_ends(seam, nets, keys, G1_DEG, singular_reach(nodes))
         field = normal_field(seam, nets, keys, _reach(nodes), ends)
         for patch, side in pair:
             conditions[patch].append(as_condition(field, patch, side, keys))
@@ -187,24 +183,6 @@ def _spoilt(fitted: Fitted, first: Fitted, box: Envelope) -> bool:
     return far_out(box, fitted.net) and not far_out(box, first.net)
 
 
-def singular_nodes(patches: list[Patch], mm_per_unit: float = 1.0) -> list[dict[str, object]]:
-    """The nodes where smooth seams meet and the network has no tangent plane (so no G1
-    there), once each: where (mm), the angle between the patches' corners, and how far
-    (mm, along the seam) the patches turn to each other."""
-    found: dict[tuple[float, ...], dict[str, object]] = {}
-    for patch in patches:
-        for s in patch.singular:
-            key = tuple(round(c * mm_per_unit, 3) for c in s.point)
-            best = found.get(key)
-            if best is None or float(best["angle_deg"]) < s.angle:  # type: ignore[arg-type]
-                found[key] = {
-                    "point_mm": list(key),
-                    "angle_deg": round(s.angle, 3),
-                    "reach_mm": round(s.reach * mm_per_unit, 3),
-                }
-    return [found[k] for k in sorted(found)]
-
-
 def _inside(seam: Seam, samples: int = 17) -> np.ndarray:
     """Curve parameters at even steps strictly inside a seam."""
     return seam.lo + (np.arange(samples) + 0.5) / samples * (seam.hi - seam.lo)
@@ -227,7 +205,7 @@ def _reach(nodes: np.ndarray) -> float:
     return float(nodes[-1] - nodes[0]) / (len(nodes) - 1)
 
 
-def _singular_reach(nodes: np.ndarray) -> Callable[[float], float]:
+def singular_reach(nodes: np.ndarray) -> Callable[[float], float]:
     """How far from a singular end the seam is let go: SINGULAR_REACH of its first edge."""
 
     def reach(t: float) -> float:
