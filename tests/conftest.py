@@ -21,7 +21,9 @@ from typing import Any
 
 import pytest
 from OCP.Geom import Geom_BSplineCurve, Geom_BSplineSurface
+from threadpoolctl import threadpool_limits
 
+import hullcad.threads  # noqa: F401  (numpy's and scipy's BLAS loaded, to be limited)
 from hullcad.convert import (
     Conversion,
     Surfaced,
@@ -96,12 +98,22 @@ def _shared_folder() -> Path:
     return _SHARED[0]
 
 
+#: BLAS variables a test run sets to one thread unless they are given
+_BLAS_THREADS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS")
+
+
 @pytest.hookimpl(trylast=True)  # after the tmp_path plugin has made its factory
 def pytest_configure(config: pytest.Config) -> None:
     """Note the run's temporary folder (pytest keeps the last few runs' and removes older
-    ones); each xdist worker has its own below the run's, which all of them share."""
+    ones); each xdist worker has its own below the run's, which all of them share. The
+    workers take every core, so each, and the hullcad children it starts, uses one BLAS
+    thread unless the variables say otherwise (more would only contend for the cores;
+    the test of thread counts sets them in its own children)."""
     base = config._tmp_path_factory.getbasetemp()  # type: ignore[attr-defined]
     _SHARED[:] = [base.parent if hasattr(config, "workerinput") else base]
+    if not any(name in os.environ for name in _BLAS_THREADS):
+        os.environ.update(dict.fromkeys(_BLAS_THREADS, "1"))
+        threadpool_limits(limits=1, user_api="blas")  # the libraries already loaded
 
 
 @cache

@@ -59,6 +59,11 @@ def write_patches(patches: list[Patch], network: Network, folder: Path) -> dict[
 def build(network: Network, layout: Partition, faces: Faces, folder: Path) -> Built:
     """Patches of a layout, their seams, and the strict check of both files."""
     patches = build_patches(layout, faces, network.tolerances.from_mm(FIT_AIM * FIT_MM))
+    return measured(network, faces, patches, folder)
+
+
+def measured(network: Network, faces: Faces, patches: list[Patch], folder: Path) -> Built:
+    """The patches' seams, and the strict check of both files."""
     joints = seams(faces, patches, SideCurves(snapped(faces.graph)))
     files = write_patches(patches, network, folder)
     reports = {kind: check_file(path, network) for kind, path in files.items()}
@@ -80,10 +85,8 @@ def blocks(faces: Faces, xs: list[float], zs: list[float]) -> Partition:
 
 @pytest.fixture(scope="module")
 def series60(tmp_path_factory: pytest.TempPathFactory) -> Built:
-    network = read_network(FIXTURES / "series60_cb070.hcn")
-    found = faces_of(network)
-    layout = partition(found, "exact")
-    return build(network, layout, found, tmp_path_factory.mktemp("series60"))
+    done = conversion_of("series60_cb070")  # its exact layout's patches, made once per run
+    return measured(done.network, done.faces, done.patches, tmp_path_factory.mktemp("series60"))
 
 
 @pytest.fixture(scope="module")
