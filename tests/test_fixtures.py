@@ -198,3 +198,21 @@ def test_fixtures_are_up_to_date(two_runs: tuple[Path, Path], name: str) -> None
     for a, b in zip(fresh.polycurves, kept.polycurves, strict=True):
         assert (a.chine, a.knuckles, a.crossings) == (b.chine, b.knuckles, b.crossings), a.name
         np.testing.assert_allclose(a.points, b.points, rtol=0, atol=1e-9, err_msg=a.name)
+
+
+def test_points_are_added_where_the_spline_strays_from_the_true_curve() -> None:
+    """A quarter circle of radius 1 m through 4 points strays (its spline is about 0.8 mm
+    off between them); through 32 it keeps within SAMPLE_FIT of the circle."""
+    from hullcad.hulls.plan import SAMPLE_FIT, spline_strays
+
+    def arc(n: int) -> tuple[np.ndarray, list[np.ndarray]]:
+        t = np.linspace(0.0, np.pi / 2, n)
+        points = np.c_[np.cos(t), np.sin(t), np.zeros(n)]
+        mids = 0.5 * (t[:-1] + t[1:])
+        return points, [np.array([[np.cos(m), np.sin(m), 0.0]]) for m in mids]
+
+    coarse, probes = arc(4)
+    assert spline_strays(coarse, [False] * 4, probes).any()
+    fine, probes = arc(32)
+    assert not spline_strays(fine, [False] * 32, probes).any()
+    assert SAMPLE_FIT <= 1e-4  # m: a tenth of a millimetre at most

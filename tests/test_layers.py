@@ -28,8 +28,10 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("interop",),
     ("outputs", "figures"),
     ("network",),
-    ("partition", "hulls", "plot"),
+    ("partition", "plot"),
     ("surface",),
+    # the fixtures' parametric hulls, sampled where the network's own splines need it
+    ("hulls",),
     ("exchange", "importer", "slicing"),
     ("check",),
     ("intent", "convert"),

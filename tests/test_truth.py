@@ -44,7 +44,7 @@ LIMITS = [
     ("wigley", "rms", 0.01),
     _not_yet("type_a", "max", 1.0, "3.0 mm at the forefoot, where ST7's own spline is 1.95 mm off"),
     ("type_a", "rms", 0.2),
-    _not_yet("type_a_plus", "max", 1.0, "2.6 mm at the forefoot (WL2.5's spline 2.56 mm off)"),
+    ("type_a_plus", "max", 1.0),
     ("type_a_plus", "rms", 0.2),
 ]
 

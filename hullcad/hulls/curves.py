@@ -72,6 +72,8 @@ class Hull:
 
     ``edges`` names the aft (u0), forward (u1), keel (s0) and sheer (s1) edges; the edges in
     ``knuckle_edges`` (a transom) are knuckle lines. ``min_gap`` keeps crossings apart.
+    ``sample_fit`` (m), if given, adds points where a curve's spline through them strays
+    further than that from the true curve (else 2 to 4 between nodes, by arc length).
     """
 
     name: str
@@ -80,6 +82,7 @@ class Hull:
     spacing: float
     min_gap: float
     knuckle_edges: tuple[str, ...] = ()
+    sample_fit: float | None = None
 
     @property
     def edge_curves(self) -> tuple[Curve, ...]:

@@ -9,6 +9,7 @@ import argparse
 import shutil
 import textwrap
 from collections.abc import Sequence
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -27,7 +28,7 @@ from hullcad.hulls.library import (
     wigley_curves,
     wigley_hull,
 )
-from hullcad.hulls.plan import TOLERANCE, LinesPlan, build, gap_count, locate, network
+from hullcad.hulls.plan import SAMPLE_FIT, TOLERANCE, LinesPlan, build, gap_count, locate, network
 from hullcad.hulls.tiny import tiny_networks
 from hullcad.hulls.trace import trace
 from hullcad.network.io import read_network, write_network
@@ -112,8 +113,11 @@ def coarsen(fine: Network, names: set[str], knuckles: set[str], spacing: float) 
 
 
 def hull_fixtures() -> dict[str, tuple[Network, list[str]]]:
-    """The parametric hulls' networks and header lines; type_a is taken from type_a_plus."""
-    plus = build(hull_form("type_a_plus"), type_a_plus_curves())
+    """The parametric hulls' networks and header lines; type_a is taken from type_a_plus.
+    type_a_plus and Wigley are sampled to SAMPLE_FIT; type_b's and type_c's fits cannot
+    follow curves that dense yet (type_c's shell strays 4.5 mm from one, type_b takes 133 s
+    to convert instead of 48), so they keep 2 to 4 points between nodes."""
+    plus = build(replace(hull_form("type_a_plus"), sample_fit=SAMPLE_FIT), type_a_plus_curves())
     coarse = type_a_curves()
     names = {t.name for c in (*type_a_hull().edge_curves, *coarse) for t in trace(plus.hull, c)}
     knuckles = {n for n in names if plus.pieces[n].curve.knuckle}
@@ -123,7 +127,7 @@ def hull_fixtures() -> dict[str, tuple[Network, list[str]]]:
         "type_a_plus": (_same_faces(network(plus), plus), legend(plus.curves)),
     }
     for name, hull, curves in (
-        ("wigley", wigley_hull(), wigley_curves()),
+        ("wigley", replace(wigley_hull(), sample_fit=SAMPLE_FIT), wigley_curves()),
         ("type_b", type_b_hull(), type_b_curves()),
         ("type_c", type_c_hull(), type_c_curves()),
     ):

@@ -6,6 +6,9 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 
 import numpy as np
+from OCP.Geom import Geom_BSplineCurve
+from OCP.GeomAPI import GeomAPI_ProjectPointOnCurve
+from OCP.gp import gp_Pnt
 
 from hullcad.hulls.curves import Curve, Hull
 from hullcad.hulls.forms import Array, Crossing
@@ -19,9 +22,16 @@ from hullcad.hulls.trace import (
     uv,
 )
 from hullcad.network.model import Network, Polycurve
+from hullcad.surface.curves import polycurve_spline
 
 #: the point-matching tolerance written into the fixtures (m)
 TOLERANCE = 0.0005
+#: a hull sampled to a fit (``Hull.sample_fit``, m) has points added between two nodes
+#: (doubling, up to MAX_BETWEEN, in SAMPLE_ROUNDS) where a curve's spline through them
+#: strays further from the true curve, as at a forefoot's tight turn; this fit by default
+SAMPLE_FIT = 5e-5
+MAX_BETWEEN = 31
+SAMPLE_ROUNDS = 4
 
 
 @dataclass
@@ -184,24 +194,82 @@ def spread(hull: Hull, curves: Sequence[Curve], rounds: int = 200) -> list[Curve
 
 
 def gap_count(length: float, spacing: float) -> int:
-    """How many points go between two nodes ``length`` apart: 2 to 4."""
+    """How many points go between two nodes ``length`` apart at first: 2 to 4."""
     return int(np.clip(np.ceil(length / spacing), 2, 4))
 
 
 def sample(plan: LinesPlan, piece: Piece) -> Array:
-    """Along-parameters of all points of ``piece``: its nodes and 2 to 4 points between each,
-    evenly by arc length."""
+    """Along-parameters of all points of ``piece``: its nodes and, between each two, 2 to 4
+    points evenly by arc length, more where the spline through them (the network's own
+    interpolant) strays from the true curve by more than the hull's ``sample_fit``."""
     ends = [piece.along(plan.nodes[k]) for k in piece.nodes]
+    gaps = list(zip(ends[:-1], ends[1:], strict=True))
+    arcs = [_arc(plan, piece, a, b) for a, b in gaps]
+    counts = np.array([gap_count(arc[1][-1], plan.hull.spacing) for arc in arcs])
+    fit = plan.hull.sample_fit
+    for _ in range(SAMPLE_ROUNDS if fit is not None else 0):
+        params = _params(ends, arcs, counts)
+        strays = _strays(plan, piece, params, counts, fit)  # type: ignore[arg-type]
+        grow = strays & (counts < MAX_BETWEEN)
+        if not grow.any():
+            break
+        counts = np.where(grow, np.minimum(2 * counts + 1, MAX_BETWEEN), counts)
+    return _params(ends, arcs, counts)
+
+
+def _arc(
+    plan: LinesPlan, piece: Piece, a: tuple[float, float], b: tuple[float, float]
+) -> tuple[Array, Array]:
+    """Along-parameters of the piece's trace from node ``a`` to node ``b``, and the arc
+    length at each."""
     tr = piece.trace
+    inside = (tr.p > a[0]) & (tr.p < b[0])
+    p, q = np.r_[a[0], tr.p[inside], b[0]], np.r_[a[1], tr.q[inside], b[1]]
+    xyz = plan.hull.surface(*uv(piece.curve, p, q))
+    return p, np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(xyz, axis=0), axis=1))]
+
+
+def _params(
+    ends: list[tuple[float, float]], arcs: list[tuple[Array, Array]], counts: Array
+) -> Array:
+    """The nodes' along-parameters and ``counts[i]`` points evenly by arc length in gap i."""
     out = [ends[0][0]]
-    for (pa, qa), (pb, qb) in zip(ends[:-1], ends[1:], strict=True):
-        inside = (tr.p > pa) & (tr.p < pb)
-        p, q = np.r_[pa, tr.p[inside], pb], np.r_[qa, tr.q[inside], qb]
-        xyz = plan.hull.surface(*uv(piece.curve, p, q))
-        arc = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(xyz, axis=0), axis=1))]
-        n = gap_count(arc[-1], plan.hull.spacing)
+    for (p, arc), n, (pb, _) in zip(arcs, counts, ends[1:], strict=True):
         out += [*np.interp(np.arange(1, n + 1) / (n + 1), arc / arc[-1], p), pb]
     return np.array(out, dtype=float)
+
+
+def _strays(plan: LinesPlan, piece: Piece, params: Array, counts: Array, fit: float) -> Array:
+    """Per gap between nodes: whether the spline through the points at ``params`` strays
+    from the true curve by more than ``fit``, at the midpoints between the points."""
+    points, knuckles = _points(plan, piece, params)
+    mids = 0.5 * (params[:-1] + params[1:])
+    true = plan.hull.surface(*uv(piece.curve, mids, solve_other(plan.hull, piece.curve, mids)))
+    off = spline_strays(points, knuckles, [m[None] for m in true], fit)
+    gap = np.repeat(np.arange(len(counts)), counts + 1)  # the gap of each point interval
+    return np.bincount(gap, weights=off, minlength=len(counts)) > 0
+
+
+def spline_strays(
+    points: Array, knuckles: Sequence[bool], probes: Sequence[Array], fit: float = SAMPLE_FIT
+) -> Array:
+    """Per interval between consecutive ``points``: whether the network's spline through them
+    (:func:`~hullcad.surface.curves.polycurve_spline`) passes further than ``fit`` from
+    any of the true points ``probes[i]`` lying between point i and i + 1."""
+    cs = polycurve_spline(points, knuckles)
+    out = np.zeros(len(points) - 1, dtype=bool)
+    for i, between in enumerate(probes):
+        lo, hi = float(cs.params[i]), float(cs.params[i + 1])
+        out[i] = any(_distance(cs.spline, xyz, lo, hi) > fit for xyz in between)
+    return out
+
+
+def _distance(spline: Geom_BSplineCurve, xyz: Array, lo: float, hi: float) -> float:
+    """The distance from ``xyz`` to the spline between parameters ``lo`` and ``hi``."""
+    point = gp_Pnt(*map(float, xyz))
+    found = GeomAPI_ProjectPointOnCurve(point, spline, lo, hi)
+    ends = [spline.Value(t).Distance(point) for t in (lo, hi)]
+    return min([found.LowerDistance()] if found.NbPoints() else [], default=min(ends))
 
 
 def check_nodes(plan: LinesPlan) -> None:
@@ -223,23 +291,34 @@ def build(hull: Hull, curves: Sequence[Curve]) -> LinesPlan:
     return plan
 
 
+def _points(plan: LinesPlan, piece: Piece, params: Array) -> tuple[Array, list[bool]]:
+    """The piece's points at along-parameters ``params`` (node points exactly as solved) and
+    which are knuckles (where a knuckle line crosses)."""
+    at = {piece.along(plan.nodes[k])[0]: plan.nodes[k] for k in piece.nodes}
+    inner = np.array([p for p in params if p not in at])
+    q = solve_other(plan.hull, piece.curve, inner)
+    inner_xyz = iter(plan.hull.surface(*uv(piece.curve, inner, q)))
+    pts, knuckles = [], []
+    for p in params:
+        node = at.get(p)
+        others = [n for n in node.pieces if n != piece.trace.name] if node else []
+        pts.append(node.xyz if node else next(inner_xyz))
+        knuckles.append(any(plan.pieces[n].curve.knuckle for n in others))
+    return np.array(pts), knuckles
+
+
 def polycurve(plan: LinesPlan, piece: Piece) -> Polycurve:
     """The polycurve of ``piece``: node points exactly as solved, tagged, knuckles flagged."""
     at = {piece.along(plan.nodes[k])[0]: plan.nodes[k] for k in piece.nodes}
     params = plan.samples[piece.trace.name]
-    inner = np.array([p for p in params if p not in at])
-    q = solve_other(plan.hull, piece.curve, inner)
-    inner_xyz = iter(plan.hull.surface(*uv(piece.curve, inner, q)))
-    pts, knuckles, tags = [], [], []
+    points, knuckles = _points(plan, piece, params)
+    tags = []
     for p in params:
         node = at.get(p)
-        others = sorted(n for n in node.pieces if n != piece.trace.name) if node else []
-        pts.append(node.xyz if node else next(inner_xyz))
-        knuckles.append(any(plan.pieces[n].curve.knuckle for n in others))
-        tags.append(tuple(others))
+        tags.append(tuple(sorted(n for n in node.pieces if n != piece.trace.name) if node else ()))
     return Polycurve(
         name=piece.trace.name,
-        points=np.array(pts),
+        points=points,
         knuckles=tuple(knuckles),
         crossings=tuple(tags),
         chine=piece.curve.chine,
