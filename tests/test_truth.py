@@ -42,7 +42,7 @@ def _not_yet(name: str, figure: str, limit: float, today: str) -> object:
 LIMITS = [
     ("wigley", "max", 0.01),
     ("wigley", "rms", 0.01),
-    _not_yet("type_a", "max", 1.0, "3.0 mm at the forefoot, where ST7's own spline is 1.95 mm off"),
+    ("type_a", "max", 1.0),
     ("type_a", "rms", 0.2),
     ("type_a_plus", "max", 1.0),
     ("type_a_plus", "rms", 0.2),
