@@ -1,7 +1,7 @@
 """The exported shell against the true surface it was traced from, both ways, over the whole
 surface (not only at the network's points): the analytic Wigley hull and the parametric
-hulls the fixtures sample (issue 14's limits; type_b and type_c in ``bench_convert``).
-Limits the shells do not meet yet are strict xfails: they fail the suite once met."""
+hulls the fixtures sample (issue 14's limits; type_b and type_c, which do not meet them
+yet, in ``bench_convert``)."""
 
 from __future__ import annotations
 
@@ -31,11 +31,6 @@ def distance(name: str) -> SurfaceDistance:
         write(result, step=Path(tmp) / "hull.stp")
         ours = NetsSurface.of_faces(shape_faces(read_mm(Path(tmp) / "hull.stp", result.network)))
     return measure(ours, ParametricSurface(hull(name).surface, mm), SAMPLES)
-
-
-def _not_yet(name: str, figure: str, limit: float, today: str) -> object:
-    reason = f"issue 14: {name} {figure} {today} today, the limit is {limit}"
-    return pytest.param(name, figure, limit, marks=pytest.mark.xfail(strict=True, reason=reason))
 
 
 #: (fixture, figure, limit in mm): the issue's
