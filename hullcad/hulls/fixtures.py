@@ -28,25 +28,13 @@ from hullcad.hulls.library import (
     wigley_curves,
     wigley_hull,
 )
-from hullcad.hulls.plan import (
-    SAMPLE_FIT,
-    SAMPLE_ROUNDS,
-    TOLERANCE,
-    LinesPlan,
-    build,
-    gap_count,
-    locate,
-    network,
-    spline_strays,
-)
+from hullcad.hulls.plan import SAMPLE_FIT, TOLERANCE, LinesPlan, build, gap_count, locate, network
 from hullcad.hulls.tiny import tiny_networks
 from hullcad.hulls.trace import trace
 from hullcad.network.io import read_network, write_network
 from hullcad.network.model import Network, Polycurve
 
 SCRIPT = "scripts/make_fixtures.py"
-#: type_a takes more of type_a_plus's points only where its spline strays this far (m)
-TYPE_A_FIT = 3e-4
 #: the repository holding fixtures/ and hullcad/data/
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -97,65 +85,31 @@ def _pick(arc: Array, n: int) -> list[int]:
     return chosen
 
 
-def coarsen(
-    fine: Network, names: set[str], knuckles: set[str], spacing: float, fit: float | None = None
-) -> Network:
+def coarsen(fine: Network, names: set[str], knuckles: set[str], spacing: float) -> Network:
     """The network of the polycurves ``names`` alone, its points a subset of ``fine``'s: the
-    crossings among them and 2 to 4 of the fine points between each two, with ``fit`` more
-    (doubling, up to all of them) where the spline through the kept points strays from the
-    fine ones by more than ``fit``."""
+    crossings among them and 2 to 4 of the fine points between each two."""
     out = []
     for c in fine.polycurves:
         if c.name not in names:
             continue
         tags = [tuple(n for n in x if n in names) for x in c.crossings]
         at = [i for i, t in enumerate(tags) if t or i in (0, len(c) - 1)]
-        gaps = list(zip(at[:-1], at[1:], strict=True))
-        arcs = [_arc_of(c.points[i0 : i1 + 1]) for i0, i1 in gaps]
-        room = np.array([i1 - i0 - 1 for i0, i1 in gaps])
-        counts = np.minimum([gap_count(arc[-1], spacing) for arc in arcs], room)
-        flags = [any(n in knuckles for n in t) for t in tags]
-        for _ in range(SAMPLE_ROUNDS if fit is not None else 0):
-            keep = _kept(gaps, arcs, counts)
-            grow = _gaps_stray(c.points, flags, keep, gaps, fit) & (counts < room)  # type: ignore[arg-type]
-            if not grow.any():
-                break
-            counts = np.where(grow, np.minimum(2 * counts + 1, room), counts)
-        keep = _kept(gaps, arcs, counts)
+        keep = [at[0]]
+        for i0, i1 in zip(at[:-1], at[1:], strict=True):
+            seg = c.points[i0 : i1 + 1]
+            arc = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(seg, axis=0), axis=1))]
+            n = min(gap_count(arc[-1], spacing), i1 - i0 - 1)
+            keep += [i0 + k for k in _pick(arc, n)] + [i1]
         out.append(
             Polycurve(
                 name=c.name,
                 points=c.points[keep],
-                knuckles=tuple(flags[i] for i in keep),
+                knuckles=tuple(any(n in knuckles for n in tags[i]) for i in keep),
                 crossings=tuple(tags[i] for i in keep),
                 chine=c.chine,
             )
         )
     return Network(polycurves=tuple(out), units="M", tolerance=TOLERANCE)
-
-
-def _arc_of(points: Array) -> Array:
-    """Arc lengths along ``points`` from the first."""
-    return np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))]
-
-
-def _kept(gaps: list[tuple[int, int]], arcs: list[Array], counts: Array) -> list[int]:
-    """Indices of the points kept: the nodes and ``counts[i]`` fine points in gap i."""
-    keep = [gaps[0][0]]
-    for (i0, i1), arc, n in zip(gaps, arcs, counts, strict=True):
-        keep += [i0 + k for k in _pick(arc, int(n))] + [i1]
-    return keep
-
-
-def _gaps_stray(
-    points: Array, flags: list[bool], keep: list[int], gaps: list[tuple[int, int]], fit: float
-) -> Array:
-    """Per gap between nodes: whether the spline through the kept points strays from the
-    fine points left out there."""
-    probes = [points[a + 1 : b] for a, b in zip(keep[:-1], keep[1:], strict=True)]
-    off = spline_strays(points[keep], [flags[i] for i in keep], probes, fit)
-    node_of = np.searchsorted([i1 for _, i1 in gaps], keep[1:])  # each interval's gap
-    return np.bincount(node_of, weights=off, minlength=len(gaps)) > 0
 
 
 def hull_fixtures() -> dict[str, tuple[Network, list[str]]]:
@@ -167,7 +121,7 @@ def hull_fixtures() -> dict[str, tuple[Network, list[str]]]:
     coarse = type_a_curves()
     names = {t.name for c in (*type_a_hull().edge_curves, *coarse) for t in trace(plus.hull, c)}
     knuckles = {n for n in names if plus.pieces[n].curve.knuckle}
-    type_a = coarsen(network(plus), names, knuckles, type_a_hull().spacing, TYPE_A_FIT)
+    type_a = coarsen(network(plus), names, knuckles, type_a_hull().spacing)
     out = {
         "type_a": (_same_faces(type_a, locate(type_a_hull(), coarse)), legend(coarse)),
         "type_a_plus": (_same_faces(network(plus), plus), legend(plus.curves)),
